@@ -1,0 +1,57 @@
+//! Flags that choose what is loaded from a scene file, shared by `render`
+//! and `info`.
+use std::path::PathBuf;
+
+use strahl_scene::{CameraSelect, LightUnits, LoadOptions};
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct SceneArgs {
+    /// The glTF 2.0 file (.gltf or .glb).
+    pub scene_file: PathBuf,
+
+    /// Which scene of the file to use (default: the file's default scene, else 0).
+    #[arg(long = "scene", value_name = "N")]
+    pub scene_index: Option<usize>,
+
+    /// Camera by node/camera name or by index into the scene's cameras
+    /// (default: the first camera node, depth first).
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub camera: Option<String>,
+
+    /// How KHR_lights_punctual intensities are read: photometric divides by
+    /// 683 lm/W (Blender's "Standard" export); raw uses them as stored.
+    #[arg(long, value_enum, default_value_t = LightUnitsArg::Photometric)]
+    pub light_units: LightUnitsArg,
+
+    /// Do not add a headlight to a scene that has no light.
+    #[arg(long)]
+    pub no_headlight: bool,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightUnitsArg {
+    Photometric,
+    Raw,
+}
+
+impl SceneArgs {
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions {
+            scene: self.scene_index,
+            camera: self.camera.as_deref().map(parse_camera),
+            light_units: match self.light_units {
+                LightUnitsArg::Photometric => LightUnits::Photometric,
+                LightUnitsArg::Raw => LightUnits::Raw,
+            },
+            headlight: !self.no_headlight,
+        }
+    }
+}
+
+/// A camera given as a plain number is an index; anything else is a name.
+fn parse_camera(s: &str) -> CameraSelect {
+    match s.parse::<usize>() {
+        Ok(i) => CameraSelect::Index(i),
+        Err(_) => CameraSelect::Name(s.to_owned()),
+    }
+}
