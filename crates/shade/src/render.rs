@@ -1,0 +1,163 @@
+//! The per-pixel loop and the shading of one hit (contract, Shading 1–9).
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+use strahl_accel::{offset_ray_origin, Bvh, Hit, Ray};
+use strahl_scene::Scene;
+
+use crate::lighting::{light_factor, phong_terms, LightSample};
+use crate::texture_sample::TexelDecode;
+use crate::{pixel_samples, CameraRays, Film, RenderSettings, TextureDecode};
+
+/// Renders `scene` through its active camera. `progress(rows_done, rows)`
+/// is called from worker threads as rows finish. The result is the same
+/// bits whatever rayon pool it runs in.
+pub fn render(scene: &Scene, bvh: &Bvh, settings: &RenderSettings, progress: &(dyn Fn(usize, usize) + Sync)) -> Film {
+    let renderer = Renderer::new(scene, bvh, settings);
+    let (w, h) = (settings.width as usize, settings.height as usize);
+    let mut pixels = vec![[0.0f32; 4]; w * h];
+    let rows_done = AtomicUsize::new(0);
+    pixels.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+        for (i, px) in row.iter_mut().enumerate() {
+            *px = renderer.pixel(i as u32, j as u32);
+        }
+        progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
+    });
+    Film { width: settings.width, height: settings.height, pixels }
+}
+
+/// Everything one pixel needs, shared read-only by all threads.
+pub struct Renderer<'a> {
+    scene: &'a Scene,
+    bvh: &'a Bvh,
+    settings: &'a RenderSettings,
+    camera: CameraRays,
+    base_decode: TexelDecode,
+    emissive_decode: TexelDecode,
+    /// Σ over all lights of their ambient intensity, plus `--ambient`.
+    ambient_intensity: Vec3,
+}
+
+impl<'a> Renderer<'a> {
+    pub fn new(scene: &'a Scene, bvh: &'a Bvh, settings: &'a RenderSettings) -> Self {
+        let ambient_intensity = scene.lights.iter().map(|l| l.ambient).sum::<Vec3>() + settings.ambient;
+        Renderer {
+            scene,
+            bvh,
+            settings,
+            camera: CameraRays::new(scene.active_camera(), settings.width, settings.height),
+            base_decode: TexelDecode::new(settings.texture_decode),
+            emissive_decode: TexelDecode::new(TextureDecode::Srgb),
+            ambient_intensity,
+        }
+    }
+
+    /// Linear RGB and coverage of pixel (i, j), averaged over its samples.
+    pub fn pixel(&self, i: u32, j: u32) -> [f32; 4] {
+        let mut sum = Vec3::ZERO;
+        let mut covered = 0u32;
+        pixel_samples(i, j, self.settings.spp, |u, v| {
+            let ray = self.camera.ray(i, j, u, v);
+            match self.trace(&ray) {
+                Some(c) => {
+                    sum += c;
+                    covered += 1;
+                }
+                None => sum += self.settings.background,
+            }
+        });
+        let n = self.settings.spp.max(1) as f32;
+        let c = sum / n;
+        [c.x, c.y, c.z, covered as f32 / n]
+    }
+
+    /// The shaded color of the nearest hit, or `None` for a miss.
+    pub fn trace(&self, ray: &Ray) -> Option<Vec3> {
+        let hit = self.bvh.closest_hit(ray, f32::INFINITY)?;
+        Some(self.shade(ray, &hit))
+    }
+
+    fn shade(&self, ray: &Ray, hit: &Hit) -> Vec3 {
+        let scene = self.scene;
+        let t = hit.triangle as usize;
+        let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
+        let [v0, v1, v2] = scene.positions[t];
+        let p = v0 * w.x + v1 * w.y + v2 * w.z;
+        let geometric = (v1 - v0).cross(v2 - v0).normalize_or_zero();
+
+        // Steps 1–2: interpolated normal, turned toward the eye.
+        let [n0, n1, n2] = scene.normals[t];
+        let mut n = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
+        if n == Vec3::ZERO {
+            n = geometric;
+        }
+        let a = -ray.direction.normalize();
+        if n.dot(a) < 0.0 {
+            n = -n;
+        }
+
+        let material = &scene.materials[scene.material_ids[t] as usize];
+        let vertex_color = match scene.colors.get(t) {
+            Some(c) => interpolate3(c, w),
+            None => Vec3::ONE,
+        };
+        let phong = material.phong(vertex_color);
+
+        // Step 6: ambient over every light, visible or not.
+        let mut color = self.ambient_intensity * phong.ambient;
+        for light in &scene.lights {
+            if light.diffuse == Vec3::ZERO && light.specular == Vec3::ZERO {
+                continue;
+            }
+            let Some(sample) = LightSample::try_new(light, p) else { continue };
+            let l = sample.l;
+            let n_dot_l = n.dot(l);
+            if n_dot_l <= 0.0 {
+                continue;
+            }
+            let f = light_factor(light, &sample);
+            if f == 0.0 || self.shadowed(p, geometric, &sample) {
+                continue;
+            }
+            color += f * phong_terms(n, l, a, light, &phong);
+        }
+
+        // Step 7: the texture modulates the whole color.
+        if let Some(tex) = &material.texture {
+            let uv = scene.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
+            color *= self.base_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
+        }
+
+        // Step 8: emission, unmodulated and unshadowed.
+        let mut emissive = material.emissive;
+        if let Some(tex) = &material.emissive_texture {
+            let uv = scene.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
+            emissive *= self.emissive_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
+        }
+        color + emissive
+    }
+
+    /// Step 3: is the segment from p toward the light blocked? The origin is
+    /// moved off the surface along the geometric normal, on the light's side,
+    /// so that the triangle cannot shadow itself.
+    fn shadowed(&self, p: Vec3, geometric: Vec3, sample: &LightSample) -> bool {
+        let side = if geometric.dot(sample.l) >= 0.0 { geometric } else { -geometric };
+        let origin = offset_ray_origin(p, side);
+        if sample.distance.is_infinite() {
+            self.bvh.occluded(&Ray { origin, direction: sample.l }, f32::INFINITY)
+        } else {
+            // Aim at the light itself: t = 1 is the light's position.
+            let target = p + sample.l * sample.distance;
+            self.bvh.occluded(&Ray { origin, direction: target - origin }, 1.0)
+        }
+    }
+}
+
+fn interpolate3(c: &[Vec3; 3], w: Vec3) -> Vec3 {
+    c[0] * w.x + c[1] * w.y + c[2] * w.z
+}
+
+fn interpolate2(c: &[Vec2; 3], w: Vec3) -> Vec2 {
+    c[0] * w.x + c[1] * w.y + c[2] * w.z
+}

@@ -1,0 +1,83 @@
+//! Sample positions inside a pixel, seeded from the pixel's coordinates so
+//! that the image does not depend on which thread renders which pixel.
+
+/// Calls `f(u, v)` for each of the `spp` sample offsets of pixel (i, j),
+/// (u, v) ∈ [0, 1)². One sample is the pixel center; N > 1 samples are
+/// stratified on an m × (N/m) grid (m the largest divisor of N not above
+/// √N) and jittered inside their cell.
+pub fn pixel_samples(i: u32, j: u32, spp: u32, mut f: impl FnMut(f32, f32)) {
+    if spp <= 1 {
+        f(0.5, 0.5);
+        return;
+    }
+    let rows = (1..=spp.isqrt()).rev().find(|m| spp % m == 0).unwrap_or(1);
+    let cols = spp / rows;
+    let mut rng = PixelRng::new(i, j);
+    for s in 0..spp {
+        let (cx, cy) = (s % cols, s / cols);
+        let u = (cx as f32 + rng.next_f32()) / cols as f32;
+        let v = (cy as f32 + rng.next_f32()) / rows as f32;
+        // Rounding can land exactly on 1.0; keep the sample inside the pixel.
+        f(u.min(ONE_BELOW_ONE), v.min(ONE_BELOW_ONE));
+    }
+}
+
+const ONE_BELOW_ONE: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// A small counter-based generator (SplitMix64) keyed by the pixel.
+struct PixelRng(u64);
+
+impl PixelRng {
+    fn new(i: u32, j: u32) -> Self {
+        PixelRng(((j as u64) << 32 | i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03)
+    }
+
+    fn next_f32(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_sample_is_the_center() {
+        let mut got = vec![];
+        pixel_samples(3, 9, 1, |u, v| got.push((u, v)));
+        assert_eq!(got, vec![(0.5, 0.5)]);
+    }
+
+    #[test]
+    fn samples_are_stratified_and_reproducible() {
+        for spp in [2, 3, 4, 6, 9, 16, 7] {
+            let mut a = vec![];
+            pixel_samples(10, 20, spp, |u, v| a.push((u, v)));
+            let mut b = vec![];
+            pixel_samples(10, 20, spp, |u, v| b.push((u, v)));
+            assert_eq!(a, b);
+            assert_eq!(a.len(), spp as usize);
+            let rows = (1..=spp.isqrt()).rev().find(|m| spp % m == 0).unwrap();
+            let cols = spp / rows;
+            let mut cells: Vec<_> = a.iter().map(|(u, v)| ((u * cols as f32) as u32, (v * rows as f32) as u32)).collect();
+            cells.sort();
+            cells.dedup();
+            assert_eq!(cells.len(), spp as usize, "every stratum gets one sample (spp {spp})");
+            assert!(a.iter().all(|&(u, v)| (0.0..1.0).contains(&u) && (0.0..1.0).contains(&v)));
+        }
+    }
+
+    #[test]
+    fn neighbouring_pixels_differ() {
+        let mut a = vec![];
+        pixel_samples(0, 0, 4, |u, v| a.push((u, v)));
+        let mut b = vec![];
+        pixel_samples(1, 0, 4, |u, v| b.push((u, v)));
+        assert_ne!(a, b);
+    }
+}
