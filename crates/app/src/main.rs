@@ -1,1 +1,73 @@
-fn main() {}
+//! `strahl`: a Phong ray tracer for glTF 2.0 scenes.
+//!
+//! Exit codes: 0 success; 1 the scene could not be loaded or rendered, or
+//! an output could not be written (`compare`: a `--fail-above` bound was
+//! exceeded); 2 the command line is invalid (`compare`: also a file
+//! error); 130 interrupted (Ctrl-C); 101 an internal error (a bug).
+mod cmd_render;
+mod interrupt;
+mod output;
+mod progress;
+mod scene_args;
+mod settings;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+#[derive(Parser, Debug)]
+#[command(name = "strahl", version, about = "A Phong ray tracer for glTF 2.0 scenes, writing linear EXR and PNG")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum Command {
+    /// Render a scene to one or more images.
+    Render(cmd_render::RenderArgs),
+}
+
+fn main() -> ExitCode {
+    install_panic_hook();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let message = e.to_string();
+            eprintln!("strahl: {}", message.lines().next().unwrap_or("invalid command line").trim_start_matches("error: "));
+            return ExitCode::from(2);
+        }
+    };
+    let result = match &cli.command {
+        Command::Render(args) => cmd_render::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("strahl: {e:#}");
+            let usage = e.downcast_ref::<settings::UsageError>().is_some();
+            ExitCode::from(if usage { 2 } else { 1 })
+        }
+    }
+}
+
+/// A bug must still end in one line, not a backtrace.
+fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let location = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        let payload = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        eprintln!("strahl: internal error{location}: {payload} (this is a bug; please report it)");
+        interrupt::remove_temporary_files();
+        std::process::exit(101);
+    }));
+}

@@ -1,5 +1,5 @@
 //! The per-pixel loop and the shading of one hit (contract, Shading 1–9).
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -10,21 +10,32 @@ use crate::lighting::{light_factor, phong_terms, LightSample};
 use crate::texture_sample::TexelDecode;
 use crate::{pixel_samples, CameraRays, Film, RenderSettings, TextureDecode};
 
+/// How many rays a render traced.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayCounts {
+    pub camera: u64,
+    pub shadow: u64,
+}
+
 /// Renders `scene` through its active camera. `progress(rows_done, rows)`
-/// is called from worker threads as rows finish. The result is the same
-/// bits whatever rayon pool it runs in.
-pub fn render(scene: &Scene, bvh: &Bvh, settings: &RenderSettings, progress: &(dyn Fn(usize, usize) + Sync)) -> Film {
+/// is called from worker threads as rows finish. The film is the same bits
+/// whatever rayon pool it runs in.
+pub fn render(scene: &Scene, bvh: &Bvh, settings: &RenderSettings, progress: &(dyn Fn(usize, usize) + Sync)) -> (Film, RayCounts) {
     let renderer = Renderer::new(scene, bvh, settings);
     let (w, h) = (settings.width as usize, settings.height as usize);
     let mut pixels = vec![[0.0f32; 4]; w * h];
     let rows_done = AtomicUsize::new(0);
+    let shadow_rays = AtomicU64::new(0);
     pixels.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+        let mut shadow = 0;
         for (i, px) in row.iter_mut().enumerate() {
-            *px = renderer.pixel(i as u32, j as u32);
+            *px = renderer.pixel(i as u32, j as u32, &mut shadow);
         }
+        shadow_rays.fetch_add(shadow, Ordering::Relaxed);
         progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
     });
-    Film { width: settings.width, height: settings.height, pixels }
+    let counts = RayCounts { camera: (w * h) as u64 * settings.spp as u64, shadow: shadow_rays.into_inner() };
+    (Film { width: settings.width, height: settings.height, pixels }, counts)
 }
 
 /// Everything one pixel needs, shared read-only by all threads.
@@ -53,13 +64,14 @@ impl<'a> Renderer<'a> {
         }
     }
 
-    /// Linear RGB and coverage of pixel (i, j), averaged over its samples.
-    pub fn pixel(&self, i: u32, j: u32) -> [f32; 4] {
+    /// Linear RGB and coverage of pixel (i, j), averaged over its samples;
+    /// adds the shadow rays it traced to `shadow_rays`.
+    pub fn pixel(&self, i: u32, j: u32, shadow_rays: &mut u64) -> [f32; 4] {
         let mut sum = Vec3::ZERO;
         let mut covered = 0u32;
         pixel_samples(i, j, self.settings.spp, |u, v| {
             let ray = self.camera.ray(i, j, u, v);
-            match self.trace(&ray) {
+            match self.trace(&ray, shadow_rays) {
                 Some(c) => {
                     sum += c;
                     covered += 1;
@@ -73,12 +85,12 @@ impl<'a> Renderer<'a> {
     }
 
     /// The shaded color of the nearest hit, or `None` for a miss.
-    pub fn trace(&self, ray: &Ray) -> Option<Vec3> {
+    pub fn trace(&self, ray: &Ray, shadow_rays: &mut u64) -> Option<Vec3> {
         let hit = self.bvh.closest_hit(ray, f32::INFINITY)?;
-        Some(self.shade(ray, &hit))
+        Some(self.shade(ray, &hit, shadow_rays))
     }
 
-    fn shade(&self, ray: &Ray, hit: &Hit) -> Vec3 {
+    fn shade(&self, ray: &Ray, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
         let scene = self.scene;
         let t = hit.triangle as usize;
         let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
@@ -117,7 +129,11 @@ impl<'a> Renderer<'a> {
                 continue;
             }
             let f = light_factor(light, &sample);
-            if f == 0.0 || self.shadowed(p, geometric, &sample) {
+            if f == 0.0 {
+                continue;
+            }
+            *shadow_rays += 1;
+            if self.shadowed(p, geometric, &sample) {
                 continue;
             }
             color += f * phong_terms(n, l, a, light, &phong);

@@ -66,7 +66,7 @@ fn scene(materials: Vec<Material>, lights: Vec<Lightsource>) -> Scene {
 /// The center pixel of a 1 × 1 image looks exactly down the camera's −Z.
 fn center_pixel(scene: &Scene, settings: RenderSettings) -> [f32; 4] {
     let bvh = Bvh::build(&scene.positions);
-    render(scene, &bvh, &RenderSettings { width: 1, height: 1, ..settings }, &|_, _| {}).pixels[0]
+    render(scene, &bvh, &RenderSettings { width: 1, height: 1, ..settings }, &|_, _| {}).0.pixels[0]
 }
 
 fn center(scene: &Scene) -> [f32; 4] {
@@ -289,7 +289,7 @@ fn same_bits_with_one_and_two_threads() {
     let settings = RenderSettings { width: 37, height: 23, spp: 4, ..Default::default() };
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| render(&s, &bvh, &settings, &|_, _| {}))
+        pool.install(|| render(&s, &bvh, &settings, &|_, _| {}).0)
     };
     let (one, two) = (run(1), run(2));
     let bits = |f: &strahl_shade::Film| f.pixels.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();

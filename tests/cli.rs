@@ -1,0 +1,240 @@
+//! The `strahl` command line as a user meets it: flag checks, the written
+//! files (EXR read back by OpenEXR itself, PNG transforms), and that a
+//! failed or interrupted render leaves no file behind.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use strahl_compare::read_image;
+
+fn strahl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_strahl")).args(args).output().expect("strahl runs")
+}
+
+fn scratch(test: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli").join(test);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn scene(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases").join(name).join("scene.gltf").display().to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+/// Every bad flag: one line on stderr that says what is wrong, exit 2, and
+/// nothing written.
+#[test]
+fn bad_flags_are_one_line_errors() {
+    let dir = scratch("bad_flags");
+    let out = dir.join("out.exr").display().to_string();
+    let missing_dir = dir.join("no/such/dir/out.exr").display().to_string();
+    let tri = scene("diffuse_triangle");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--width", "0"], "--width"),
+        (vec!["--width", "-5"], "-5"),
+        (vec!["--width", "99999999999"], "--width"),
+        (vec!["--height", "0"], "--height"),
+        (vec!["--spp", "0"], "--spp"),
+        (vec!["--ambient", "red"], "--ambient"),
+        (vec!["--background", "1,2"], "--background"),
+        (vec!["--background", "1,nan,0"], "--background"),
+        (vec!["--light-units", "lumens"], "--light-units"),
+        (vec!["--threads", "0"], "--threads"),
+        (vec!["--png-transform", "gamma"], "--png-transform"),
+    ];
+    for (extra, mention) in cases {
+        let mut args = vec!["render", &tri, "-o", &out];
+        args.extend(&extra);
+        let o = strahl(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: one line, got {err:?}");
+        assert!(err.contains(mention), "{extra:?}: the error names {mention}: {err}");
+    }
+    for (target, mention) in [(dir.join("out.jpg").display().to_string(), "out.jpg"), (missing_dir, "does not exist")] {
+        let o = strahl(&["render", &tri, "-o", &target]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{target}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err:?}");
+        assert!(err.contains(mention), "{err}");
+    }
+    let o = strahl(&["render", &tri]);
+    assert_eq!(o.status.code(), Some(2), "no output given");
+    assert!(files_in(&dir).is_empty(), "nothing was written: {:?}", files_in(&dir));
+}
+
+#[test]
+fn missing_scene_is_an_error_that_names_it() {
+    let dir = scratch("missing_scene");
+    let out = dir.join("out.exr").display().to_string();
+    let o = strahl(&["render", "/no/such/scene.gltf", "-o", &out]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("/no/such/scene.gltf"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err:?}");
+    assert!(files_in(&dir).is_empty());
+}
+
+#[test]
+fn a_broken_scene_leaves_no_output() {
+    let dir = scratch("broken_scene");
+    let broken = dir.join("broken.gltf");
+    std::fs::write(&broken, b"{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"byteLength\": 1000, \"uri\": \"gone.bin\"}]").unwrap();
+    let out = dir.join("out.exr").display().to_string();
+    let o = strahl(&["render", broken.to_str().unwrap(), "-o", &out]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("broken.gltf"), "{}", stderr(&o));
+    assert_eq!(files_in(&dir), ["broken.gltf"]);
+}
+
+/// Ctrl-C mid-render: exit 130, and neither the output nor a temporary file
+/// remains.
+#[cfg(unix)]
+#[test]
+fn interrupted_render_leaves_nothing() {
+    let dir = scratch("interrupted");
+    let out = dir.join("big.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args(["render", &scene("specular_shininess"), "--width", "4000", "--height", "3000", "--spp", "64", "--quiet", "-o"])
+        .arg(&out)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status}");
+    assert!(files_in(&dir).is_empty(), "left behind: {:?}", files_in(&dir));
+}
+
+/// Reads an EXR with OpenEXR's Python binding (an independent reader):
+/// channel names with types, and the RGBA planes.
+fn read_with_openexr(path: &Path) -> (String, usize, usize, Vec<(char, Vec<f32>)>) {
+    let raw = path.with_extension("raw");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/read_exr.py");
+    let o = Command::new("python3").arg(&script).arg(path).arg(&raw).output().expect("python3 runs");
+    assert!(
+        o.status.success(),
+        "OpenEXR's Python binding could not read {} (install it with `python3 -m pip install OpenEXR numpy`): {}",
+        path.display(),
+        stderr(&o)
+    );
+    let bytes = std::fs::read(&raw).unwrap();
+    let w = u32::from_le_bytes(bytes[0..4].try_into().unwrap()) as usize;
+    let h = u32::from_le_bytes(bytes[4..8].try_into().unwrap()) as usize;
+    let mut planes = vec![];
+    let mut at = 8;
+    while at < bytes.len() {
+        let name = bytes[at] as char;
+        at += 1;
+        let plane: Vec<f32> = bytes[at..at + 4 * w * h].chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+        at += 4 * w * h;
+        planes.push((name, plane));
+    }
+    (String::from_utf8_lossy(&o.stdout).trim().to_string(), w, h, planes)
+}
+
+#[test]
+fn exr_round_trip_through_openexr() {
+    let dir = scratch("exr_round_trip");
+    let full = dir.join("full.exr");
+    let half = dir.join("half.exr");
+    let tri = scene("spheres_flat_smooth");
+    let o = strahl(&["render", &tri, "--width", "64", "--height", "48", "--spp", "4", "-q", "-o", full.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = strahl(&["render", &tri, "--width", "64", "--height", "48", "--spp", "4", "--half", "-q", "-o", half.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let ours = read_image(&full).unwrap();
+    let (types, w, h, planes) = read_with_openexr(&full);
+    assert_eq!((w, h), (64, 48));
+    assert_eq!(types, "R:float32 G:float32 B:float32 A:float32");
+    let alpha = ours.alpha.as_ref().expect("alpha channel");
+    assert!(alpha.iter().any(|&a| a > 0.0 && a < 1.0), "edge pixels are partly covered at 4 spp");
+    for (name, plane) in &planes {
+        for (k, &v) in plane.iter().enumerate() {
+            let want = match name {
+                'R' => ours.rgb[k][0],
+                'G' => ours.rgb[k][1],
+                'B' => ours.rgb[k][2],
+                _ => alpha[k],
+            };
+            assert_eq!(v.to_bits(), want.to_bits(), "{name} at pixel {k}");
+        }
+    }
+
+    let (types, _, _, half_planes) = read_with_openexr(&half);
+    assert_eq!(types, "R:float16 G:float16 B:float16 A:float16");
+    for ((name, h), (_, f)) in half_planes.iter().zip(&planes) {
+        for (k, (&hv, &fv)) in h.iter().zip(f).enumerate() {
+            assert_eq!(hv, half::f16::from_f32(fv).to_f32(), "{name} at pixel {k}: half is the f32 value rounded");
+        }
+    }
+}
+
+#[test]
+fn png_srgb_and_linear_transforms() {
+    let dir = scratch("png");
+    let tri = scene("diffuse_triangle");
+    let (exr, srgb, linear) = (dir.join("a.exr"), dir.join("srgb.png"), dir.join("linear.png"));
+    let o = strahl(&["render", &tri, "--width", "80", "--height", "60", "-q", "-o", exr.to_str().unwrap(), "-o", srgb.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = strahl(&["render", &tri, "--width", "80", "--height", "60", "-q", "--png-transform", "linear", "-o", linear.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let film = read_image(&exr).unwrap();
+    let s = image::open(&srgb).unwrap().to_rgb8();
+    let l = image::open(&linear).unwrap().to_rgb8();
+    assert_eq!((s.width(), s.height()), (80, 60));
+    let mut mid_tones = 0;
+    for (k, rgb) in film.rgb.iter().enumerate() {
+        let (x, y) = ((k % 80) as u32, (k / 80) as u32);
+        for c in 0..3 {
+            let v = rgb[c].clamp(0.0, 1.0);
+            let want_linear = (v * 255.0).round() as u8;
+            let srgb_v = if v <= 0.003_130_8 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 };
+            let want_srgb = (srgb_v * 255.0).round() as u8;
+            assert_eq!(l.get_pixel(x, y)[c], want_linear, "linear PNG at ({x}, {y}) channel {c}");
+            assert_eq!(s.get_pixel(x, y)[c], want_srgb, "sRGB PNG at ({x}, {y}) channel {c}");
+            if v > 0.05 && v < 0.95 {
+                mid_tones += 1;
+                assert!(want_srgb > want_linear, "sRGB lifts mid tones");
+            }
+        }
+    }
+    assert!(mid_tones > 100, "the image has mid tones to tell the transforms apart ({mid_tones})");
+}
+
+#[test]
+fn same_file_for_one_and_two_threads() {
+    let dir = scratch("threads");
+    let tri = scene("specular_shininess");
+    let mut bytes = vec![];
+    for threads in ["1", "2"] {
+        let out = dir.join(format!("t{threads}.exr"));
+        let o = strahl(&["render", &tri, "--width", "96", "--height", "72", "--spp", "4", "--threads", threads, "-q", "-o", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        bytes.push(std::fs::read(&out).unwrap());
+    }
+    assert_eq!(bytes[0], bytes[1]);
+}
+
+#[test]
+fn summary_line_names_the_files() {
+    let dir = scratch("summary");
+    let out = dir.join("s.png");
+    let o = strahl(&["render", &scene("diffuse_triangle"), "--width", "32", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("32×24") && err.contains("Mrays/s") && err.contains("s.png"), "{err}");
+    assert_eq!(files_in(&dir), ["s.png"]);
+}
