@@ -186,7 +186,7 @@ def main():
             node["rotation"] = rotation
         nodes.append(node)
 
-    g = 12.0
+    g = 40.0
     add_mesh("ground", buf.mesh_primitive([(-g, 0, -g), (g, 0, -g), (g, 0, g), (-g, 0, g)], [0, 2, 1, 0, 3, 2],
                                           normals=[(0, 1, 0)] * 4, material=0), [0, 0, 0])
     ico_pos, ico_idx = icosphere(0.9, 1)
@@ -203,18 +203,18 @@ def main():
         {"name": "warm", "type": "point", "color": [1.0, 0.75, 0.5], "intensity": 30000.0,
          "extras": {"ambient": [0.04, 0.04, 0.045], "constAtt": 0.0, "linAtt": 0.15, "quadAtt": 1.0}},
         {"name": "cool", "type": "point", "color": [0.45, 0.6, 1.0], "intensity": 16000.0},
-        {"name": "spot", "type": "spot", "color": [1.0, 1.0, 0.95], "intensity": 40000.0,
-         "spot": {"innerConeAngle": 0.25, "outerConeAngle": 0.45}},
+        {"name": "spot", "type": "spot", "color": [1.0, 1.0, 0.9], "intensity": 30000.0,
+         "spot": {"innerConeAngle": 0.3, "outerConeAngle": 0.4}},
     ]
-    spot_pos = (1.5, 6.5, 3.5)
-    spot_target = (2.6, 0.0, 0.3)
+    spot_pos = (3.6, 5.0, 4.2)
+    spot_target = (2.4, 0.0, 0.9)
     nodes += [
         {"name": "warm_light", "translation": [-4.0, 5.0, 4.0], "extensions": {"KHR_lights_punctual": {"light": 0}}},
         {"name": "cool_light", "translation": [4.5, 3.5, -1.5], "extensions": {"KHR_lights_punctual": {"light": 1}}},
         {"name": "spot_light", "translation": list(spot_pos), "rotation": look_rotation(spot_pos, spot_target),
          "extensions": {"KHR_lights_punctual": {"light": 2}}},
     ]
-    eye, target = (0.0, 4.2, 9.0), (0.0, 0.7, 0.6)
+    eye, target = (0.0, 3.6, 8.5), (0.2, 0.5, 0.8)
     nodes.append({"name": "camera", "camera": 0, "translation": list(eye), "rotation": look_rotation(eye, target)})
 
     png = checker_png()
