@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import OpenEXR
 
-with OpenEXR.File(sys.argv[1]) as f:
+with OpenEXR.File(sys.argv[1], separate_channels=True) as f:
     header = f.header()
     channels = f.channels()
     (x0, y0), (x1, y1) = header["dataWindow"]

@@ -4,6 +4,8 @@
 //! an output could not be written (`compare`: a `--fail-above` bound was
 //! exceeded); 2 the command line is invalid (`compare`: also a file
 //! error); 130 interrupted (Ctrl-C); 101 an internal error (a bug).
+mod cmd_compare;
+mod cmd_info;
 mod cmd_render;
 mod interrupt;
 mod output;
@@ -26,6 +28,12 @@ struct Cli {
 enum Command {
     /// Render a scene to one or more images.
     Render(cmd_render::RenderArgs),
+    /// Show what was loaded from a scene: counts, the mapped lights and
+    /// materials, the cameras and the warnings.
+    Info(cmd_info::InfoArgs),
+    /// Compare an image with a reference: error metrics, FLIP, scale fit,
+    /// diff image.
+    Compare(cmd_compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,12 +53,15 @@ fn main() -> ExitCode {
     };
     let result = match &cli.command {
         Command::Render(args) => cmd_render::run(args),
+        Command::Info(args) => cmd_info::run(args).map(|()| ExitCode::SUCCESS),
+        Command::Compare(args) => cmd_compare::run(args),
     };
     match result {
         Ok(code) => code,
         Err(e) => {
             eprintln!("strahl: {e:#}");
-            let usage = e.downcast_ref::<settings::UsageError>().is_some();
+            // compare: 1 means "a bound was exceeded", so its errors are 2.
+            let usage = e.downcast_ref::<settings::UsageError>().is_some() || matches!(cli.command, Command::Compare(_));
             ExitCode::from(if usage { 2 } else { 1 })
         }
     }

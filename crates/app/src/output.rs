@@ -42,9 +42,13 @@ pub fn write(film: &Film, output: &Output, options: &WriteOptions) -> anyhow::Re
 }
 
 /// Linear RGBA, 32-bit float (or 16-bit with `half`), values exactly as
-/// rendered, rows top first.
+/// rendered; scanlines stored top first, ZIP-compressed in blocks of 16
+/// lines (lossless, and what Blender and Mitsuba write too). The increasing
+/// line order keeps the file's bytes independent of how many threads
+/// compressed it.
 fn write_exr(film: &Film, path: &std::path::Path, half: bool) -> anyhow::Result<()> {
     use exr::prelude::*;
+    let encoding = Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
     let (w, h) = (film.width as usize, film.height as usize);
     let px = |p: Vec2<usize>| film.pixels[p.y() * w + p.x()];
     let file = BufWriter::new(File::create(path)?);
@@ -53,13 +57,13 @@ fn write_exr(film: &Film, path: &std::path::Path, half: bool) -> anyhow::Result<
             let [r, g, b, a] = px(p);
             (f16::from_f32(r), f16::from_f32(g), f16::from_f32(b), f16::from_f32(a))
         });
-        Image::from_channels((w, h), channels).write().to_buffered(file)?;
+        Image::from_encoded_channels((w, h), encoding, channels).write().to_buffered(file)?;
     } else {
         let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
             let [r, g, b, a] = px(p);
             (r, g, b, a)
         });
-        Image::from_channels((w, h), channels).write().to_buffered(file)?;
+        Image::from_encoded_channels((w, h), encoding, channels).write().to_buffered(file)?;
     }
     Ok(())
 }
