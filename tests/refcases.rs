@@ -82,5 +82,5 @@ fn no_case_is_left_out() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["diffuse_triangle", "spheres_flat_smooth", "specular_shininess", "texture_nearest"]);
+    assert_eq!(names, ["diffuse_triangle", "specular_shininess", "spheres_flat_smooth", "texture_nearest"]);
 }
