@@ -5,18 +5,32 @@
 //! build a [`Scene`] by hand.
 //!
 //! The mapping rules are those of `SCENE_CONTRACT.md` (sections Input,
-//! Camera, Lights, Materials); each is implemented in one documented function.
+//! Camera, Lights, Materials); each is implemented in one documented
+//! function: [`Material::from_pbr`] and [`MaterialOverrides::apply`],
+//! [`Lightsource::from_punctual`] and [`LightOverrides::apply`],
+//! [`automatic_camera`], [`khr_texture_transform`].
+//! Loading never prints: problems that do not stop it are collected in
+//! [`Scene::warnings`].
 
 mod camera;
+mod error;
+mod extras;
 mod light;
 mod load;
 mod material;
 mod scene;
+mod summary;
 mod texture;
 
 pub use camera::{Camera, Projection};
-pub use light::{LightKind, LightUnits, Lightsource};
-pub use load::{load, CameraSelect, LoadError, LoadOptions};
-pub use material::{Material, Phong};
+pub use error::LoadError;
+pub use extras::{LIGHT_KEYS, MATERIAL_KEYS};
+pub use light::{LUMINOUS_EFFICACY, LightKind, LightOverrides, LightUnits, Lightsource};
+pub use load::{
+    AUTOMATIC_YFOV_DEGREES, CameraSelect, IGNORED_EXTENSIONS, LoadOptions, MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS,
+    automatic_camera, khr_texture_transform, load, load_bytes,
+};
+pub use material::{Material, MaterialOverrides, Phong};
 pub use scene::{Scene, SceneStats};
+pub use summary::{CameraSummary, Counts, LightSummary, MaterialSummary, SceneSummary, TextureRefSummary, TextureSummary, summary};
 pub use texture::{Filter, Sampler, Texture, TextureRef, Wrap};

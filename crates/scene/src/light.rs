@@ -27,6 +27,64 @@ pub struct Lightsource {
     pub range: Option<f32>,
 }
 
+/// lm/W: the luminous efficacy that turns photometric glTF intensities
+/// into radiometric ones (the contract's ÷683).
+pub const LUMINOUS_EFFICACY: f32 = 683.0;
+
+/// `extras` overrides of a light (keys `ambient`, `diffuse`, `specular`,
+/// `constAtt`, `linAtt`, `quadAtt`): a key that is given replaces the
+/// mapped value; the rest keep theirs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LightOverrides {
+    pub ambient: Option<Vec3>,
+    pub diffuse: Option<Vec3>,
+    pub specular: Option<Vec3>,
+    pub const_att: Option<f32>,
+    pub lin_att: Option<f32>,
+    pub quad_att: Option<f32>,
+}
+
+impl LightOverrides {
+    /// These overrides with every key `winner` gives replaced by its value
+    /// (the node's extras win over the KHR light object's).
+    pub fn overridden_by(self, winner: LightOverrides) -> LightOverrides {
+        LightOverrides {
+            ambient: winner.ambient.or(self.ambient),
+            diffuse: winner.diffuse.or(self.diffuse),
+            specular: winner.specular.or(self.specular),
+            const_att: winner.const_att.or(self.const_att),
+            lin_att: winner.lin_att.or(self.lin_att),
+            quad_att: winner.quad_att.or(self.quad_att),
+        }
+    }
+
+    /// Replaces the given values of `light`.
+    pub fn apply(&self, light: &mut Lightsource) {
+        if let Some(v) = self.ambient {
+            light.ambient = v;
+        }
+        if let Some(v) = self.diffuse {
+            light.diffuse = v;
+        }
+        if let Some(v) = self.specular {
+            light.specular = v;
+        }
+        if let Some(v) = self.const_att {
+            light.const_att = v;
+        }
+        if let Some(v) = self.lin_att {
+            light.lin_att = v;
+        }
+        if let Some(v) = self.quad_att {
+            light.quad_att = v;
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        *self == LightOverrides::default()
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightKind {
     Point {
@@ -48,6 +106,52 @@ pub enum LightKind {
 }
 
 impl Lightsource {
+    /// The contract's mapping of a KHR_lights_punctual light (section
+    /// Lights), before any `extras` override:
+    /// diffuse = specular = color × intensity / 683 (photometric units:
+    /// candela → W/sr for point and spot, lux → W/m² for directional) or
+    /// color × intensity ([`LightUnits::Raw`]); ambient = 0;
+    /// c0 = c1 = 0, c2 = 1 for point and spot (inverse square),
+    /// c0 = c1 = c2 = 0 for directional (f_att = 1); `range` kept as given.
+    ///
+    /// The caller checks the inputs (intensity ≥ 0, cone angles in order).
+    pub fn from_punctual(
+        name: impl Into<String>,
+        kind: LightKind,
+        color: Vec3,
+        intensity: f32,
+        range: Option<f32>,
+        units: LightUnits,
+    ) -> Self {
+        let radiant = match units {
+            LightUnits::Photometric => color * intensity / LUMINOUS_EFFICACY,
+            LightUnits::Raw => color * intensity,
+        };
+        let quad_att = match kind {
+            LightKind::Directional { .. } => 0.0,
+            LightKind::Point { .. } | LightKind::Spot { .. } => 1.0,
+        };
+        Lightsource {
+            name: name.into(),
+            kind,
+            ambient: Vec3::ZERO,
+            diffuse: radiant,
+            specular: radiant,
+            const_att: 0.0,
+            lin_att: 0.0,
+            quad_att,
+            range,
+        }
+    }
+
+    /// World-space position, `None` for a directional light.
+    pub fn position(&self) -> Option<Vec3> {
+        match self.kind {
+            LightKind::Point { position } | LightKind::Spot { position, .. } => Some(position),
+            LightKind::Directional { .. } => None,
+        }
+    }
+
     /// The headlight of a scene without lights: a point light at `position`,
     /// white diffuse and specular, no ambient, f_att = 1.
     pub fn headlight(position: Vec3) -> Self {

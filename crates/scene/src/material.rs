@@ -13,6 +13,11 @@ pub struct Material {
     /// can be applied per hit before the mapping ([`Material::phong`]).
     pub base_color: Vec3,
     pub metallic: f32,
+    /// The shininess mapped from roughnessFactor, s = min(2/max(r, 0.01)⁴ − 2,
+    /// 10000): the s in the mapped specular F0 (s + 2)/(2π), also when
+    /// `shininess` itself is overridden (an override replaces only its own
+    /// value).
+    pub pbr_shininess: f32,
     /// The mapped values for a vertex color of white.
     pub ambient: Vec3,
     pub diffuse: Vec3,
@@ -52,6 +57,7 @@ impl Material {
             name: name.into(),
             base_color,
             metallic,
+            pbr_shininess: shininess,
             ambient: phong.ambient,
             diffuse: phong.diffuse,
             specular: phong.specular,
@@ -92,7 +98,7 @@ impl Material {
         if vertex_color == Vec3::ONE {
             return own;
         }
-        let mapped = map_pbr(self.base_color * vertex_color, self.metallic, self.shininess);
+        let mapped = map_pbr(self.base_color * vertex_color, self.metallic, self.pbr_shininess);
         Phong {
             ambient: if self.ambient_override { own.ambient } else { mapped.ambient },
             diffuse: if self.diffuse_override { own.diffuse } else { mapped.diffuse },
@@ -102,13 +108,92 @@ impl Material {
     }
 }
 
+/// `extras` overrides of a material (keys `ambient`, `diffuse`, `specular`
+/// as [r, g, b], `shininess` as a number): a given key replaces the mapped
+/// value whole; baseColorFactor and COLOR_0 do not multiply an override.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MaterialOverrides {
+    pub ambient: Option<Vec3>,
+    pub diffuse: Option<Vec3>,
+    pub specular: Option<Vec3>,
+    pub shininess: Option<f32>,
+}
+
+impl MaterialOverrides {
+    /// Replaces the given values of `material` and sets its `*_override`
+    /// flags. A shininess override replaces `shininess`; a specular that is
+    /// not overridden keeps the mapping F0 (s + 2)/(2π) with that new s, as
+    /// [`Material::phong`] computes it for vertex colors, so that the two
+    /// agree.
+    pub fn apply(&self, material: &mut Material) {
+        if let Some(s) = self.shininess {
+            material.shininess = s;
+        }
+        if let Some(v) = self.ambient {
+            material.ambient = v;
+            material.ambient_override = true;
+        }
+        if let Some(v) = self.diffuse {
+            material.diffuse = v;
+            material.diffuse_override = true;
+        }
+        if let Some(v) = self.specular {
+            material.specular = v;
+            material.specular_override = true;
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        *self == MaterialOverrides::default()
+    }
+}
+
 fn map_pbr(b: Vec3, m: f32, s: f32) -> Phong {
     use std::f32::consts::PI;
     let f0 = Vec3::splat(0.04 * (1.0 - m)) + b * m;
-    Phong {
-        ambient: b,
-        diffuse: b * (1.0 - m) / PI,
-        specular: f0 * (s + 2.0) / (2.0 * PI),
-        shininess: s,
+    Phong { ambient: b, diffuse: b * (1.0 - m) / PI, specular: f0 * (s + 2.0) / (2.0 * PI), shininess: s }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f32::consts::PI;
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).abs().max_element() <= 1e-5 * b.abs().max_element().max(1.0)
+    }
+
+    #[test]
+    fn pbr_mapping_known_answers() {
+        // b = (0.8, 0.4, 0.2), m = 0.25, r = 0.5: s = 2/0.0625 - 2 = 30.
+        let m = Material::from_pbr("m", Vec3::new(0.8, 0.4, 0.2), 0.25, 0.5);
+        assert_eq!(m.shininess, 30.0);
+        assert!(close(m.ambient, Vec3::new(0.8, 0.4, 0.2)));
+        assert!(close(m.diffuse, Vec3::new(0.8, 0.4, 0.2) * 0.75 / PI));
+        let f0 = Vec3::splat(0.04 * 0.75) + Vec3::new(0.8, 0.4, 0.2) * 0.25;
+        assert!(close(m.specular, f0 * 32.0 / (2.0 * PI)));
+        // Roughness 0 clamps at 0.01 and s at 10000.
+        assert_eq!(Material::from_pbr("m", Vec3::ONE, 0.0, 0.0).shininess, 10000.0);
+        // Roughness 1: s = 0.
+        assert_eq!(Material::from_pbr("m", Vec3::ONE, 0.0, 1.0).shininess, 0.0);
+    }
+
+    #[test]
+    fn overrides_replace_whole_and_set_flags() {
+        let mut m = Material::from_pbr("m", Vec3::new(0.5, 0.5, 0.5), 0.0, 0.5);
+        let before = m.clone();
+        MaterialOverrides { diffuse: Some(Vec3::new(1.0, 0.0, 0.0)), shininess: Some(8.0), ..Default::default() }.apply(&mut m);
+        assert_eq!(m.diffuse, Vec3::new(1.0, 0.0, 0.0));
+        assert!(m.diffuse_override && !m.ambient_override && !m.specular_override);
+        assert_eq!(m.ambient, before.ambient);
+        assert_eq!(m.shininess, 8.0);
+        // The specular keeps its mapped value, made with the roughness' s = 30.
+        assert_eq!(m.specular, before.specular);
+        assert!(close(m.specular, Vec3::splat(0.04) * 32.0 / (2.0 * PI)));
+        // The vertex-color path agrees with the stored values for white,
+        // and keeps the overridden diffuse for any color.
+        let p = m.phong(Vec3::new(0.999_999, 1.0, 1.0));
+        assert!(close(p.specular, m.specular));
+        assert_eq!(p.diffuse, m.diffuse);
     }
 }

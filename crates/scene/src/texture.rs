@@ -2,6 +2,10 @@ use glam::{Affine2, Vec2};
 
 /// A decoded image: 8-bit RGB texels as stored in the file (not yet
 /// decoded from sRGB), row 0 at the top.
+///
+/// The loader converts every PNG or JPEG to this form: 16-bit channels are
+/// rounded to 8 bits, grey is replicated to R = G = B, palettes are
+/// expanded, and alpha is dropped (there is no blending).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
     /// The image's name or URI, for messages.

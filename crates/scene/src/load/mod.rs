@@ -1,0 +1,218 @@
+//! glTF → [`Scene`]: reads the file, then walks the chosen scene and maps
+//! what it finds by the contract (sections Input, Camera, Lights,
+//! Materials). Each step lives in its own module.
+mod accessor;
+mod buffers;
+mod camera;
+mod geometry;
+mod instancing;
+mod lights;
+mod materials;
+mod primitive;
+mod source;
+mod textures;
+mod uri;
+mod walk;
+mod warnings;
+
+use std::path::Path;
+
+pub use camera::{AUTOMATIC_YFOV_DEGREES, automatic_camera};
+pub use source::{IGNORED_EXTENSIONS, SUPPORTED_EXTENSIONS};
+pub use textures::{MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, khr_texture_transform};
+
+use crate::{LightUnits, Lightsource, LoadError, Scene, SceneStats};
+use warnings::Warnings;
+
+/// What to load from a file.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// `--scene N`; `None`: the file's default scene, else scene 0.
+    pub scene: Option<usize>,
+    /// `--camera NAME|INDEX`; `None`: the first camera node, depth first.
+    pub camera: Option<CameraSelect>,
+    pub light_units: LightUnits,
+    /// Add the headlight when the scene has no light (`--no-headlight` clears it).
+    pub headlight: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CameraSelect {
+    /// Index into [`Scene::cameras`] (depth-first order).
+    Index(usize),
+    /// The glTF camera's name or the name of the node that holds it.
+    Name(String),
+}
+
+/// Loads the scene that `options` selects from a `.gltf` or `.glb` file
+/// (the content decides which, not the extension). External buffers and
+/// images are read relative to the file's directory.
+pub fn load(path: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
+    let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: path.to_owned(), error })?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    load_bytes(&bytes, path, base, options)
+}
+
+/// Loads from the bytes of a `.gltf` or `.glb` file; `path` names it in
+/// messages and `base` is where its relative URIs point.
+pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
+    let fail = |m: String| LoadError::invalid(path, m);
+    let mut warnings = Warnings::default();
+    let source = source::parse(bytes, path, &mut warnings)?;
+    let root = &source.root;
+    let buffers = buffers::load(root, source.bin, base).map_err(fail)?;
+
+    let scene_index = select_scene(root, options.scene).map_err(fail)?;
+    let walked = walk::walk(root, scene_index, &buffers, &mut warnings).map_err(fail)?;
+
+    let mut table = materials::map_all(root, &mut warnings).map_err(fail)?;
+    // Decode only meshes that are drawn, each once however often drawn.
+    let mut meshes: Vec<Vec<primitive::Primitive>> = (0..root.meshes.len()).map(|_| Vec::new()).collect();
+    let mut decoded = vec![false; root.meshes.len()];
+    let mut findings = primitive::Findings::default();
+    for d in &walked.draws {
+        if d.mesh >= meshes.len() {
+            return Err(fail(format!("mesh {} does not exist", d.mesh)));
+        }
+        if !decoded[d.mesh] {
+            decoded[d.mesh] = true;
+            meshes[d.mesh] = primitive::decode_mesh(root, &buffers, d.mesh, &mut table, &mut findings).map_err(fail)?;
+        }
+    }
+    report_findings(&findings, &mut warnings);
+
+    // A missing or broken image is not worth losing the picture for: the
+    // materials that use it are rendered untextured, with a warning.
+    let mut textures = Vec::new();
+    let mut slot_to_texture = Vec::new();
+    for result in textures::decode_all(root, &buffers, base, &table.images) {
+        match result {
+            Ok(t) => {
+                slot_to_texture.push(Some(textures.len() as u32));
+                textures.push(t);
+            }
+            Err(e) => {
+                slot_to_texture.push(None);
+                warnings.push(format!("{e}; the materials that use it are rendered without it"));
+            }
+        }
+    }
+    for m in &mut table.materials {
+        for slot in [&mut m.texture, &mut m.emissive_texture] {
+            if let Some(t) = slot {
+                match slot_to_texture.get(t.texture as usize).copied().flatten() {
+                    Some(i) => t.texture = i,
+                    None => *slot = None,
+                }
+            }
+        }
+    }
+    let triangles = geometry::assemble(&walked.draws, &meshes).map_err(fail)?;
+    drop(meshes);
+    if triangles.bad_normals > 0 {
+        warnings.push(format!(
+            "{} vertex normal(s) were not finite or zero; the triangle's geometric normal is used there",
+            triangles.bad_normals
+        ));
+    }
+    let degenerate = triangles.positions.iter().filter(|t| t.iter().all(|p| p.is_finite()) && is_degenerate(t)).count();
+    if degenerate > 0 {
+        warnings.push(format!("{degenerate} degenerate (zero-area) triangle(s) can never be hit"));
+    }
+    if triangles.positions.is_empty() {
+        warnings.push("the scene has no triangles: the image shows only the background");
+    }
+    if triangles.singular_draws > 0 {
+        warnings.push(format!("{} draw(s) have a singular world matrix; their triangles are shaded flat", triangles.singular_draws));
+    }
+
+    let mut lights = lights::map_all(root, &walked.lights, options.light_units, &mut warnings).map_err(fail)?;
+    let named = camera::map_all(root, &walked.cameras, &mut warnings).map_err(fail)?;
+
+    let mut scene = Scene {
+        positions: triangles.positions,
+        normals: triangles.normals,
+        base_uvs: triangles.base_uvs,
+        emissive_uvs: triangles.emissive_uvs,
+        colors: triangles.colors,
+        material_ids: triangles.material_ids,
+        materials: table.materials,
+        textures,
+        lights: Vec::new(),
+        cameras: Vec::new(),
+        camera: 0,
+        warnings: Vec::new(),
+        stats: SceneStats { nodes: walked.nodes, meshes: walked.meshes, instances: walked.instances },
+    };
+
+    if named.is_empty() {
+        // The automatic camera is camera 0, and the only one.
+        match &options.camera {
+            None | Some(CameraSelect::Index(0)) => {}
+            Some(CameraSelect::Index(i)) => {
+                return Err(fail(format!("camera {i} does not exist: the scene has no cameras (0 is the automatic one)")));
+            }
+            Some(CameraSelect::Name(n)) => return Err(fail(format!("no camera is named '{n}': the scene has no cameras"))),
+        }
+        scene.cameras.push(automatic_camera(scene.bounds()));
+        scene.camera = 0;
+        warnings.push("the scene has no camera: an automatic camera frames the scene from +Z");
+    } else {
+        scene.camera = camera::select(&named, options.camera.as_ref()).map_err(fail)?;
+        scene.cameras = named.into_iter().map(|c| c.camera).collect();
+    }
+
+    if lights.is_empty() && options.headlight {
+        lights.push(Lightsource::headlight(scene.active_camera().position()));
+        warnings.push("the scene has no lights: a headlight was added at the camera");
+    }
+    scene.lights = lights;
+    scene.warnings = warnings.into_vec();
+    Ok(scene)
+}
+
+fn is_degenerate([a, b, c]: &[glam::Vec3; 3]) -> bool {
+    (*b - *a).cross(*c - *a) == glam::Vec3::ZERO
+}
+
+/// `--scene N`, else the file's default scene, else scene 0.
+fn select_scene(root: &gltf::json::Root, wanted: Option<usize>) -> Result<usize, String> {
+    let n = root.scenes.len();
+    match wanted {
+        Some(i) if i < n => Ok(i),
+        Some(i) => Err(format!("scene {i} does not exist: the file has {n} scene(s), numbered from 0")),
+        None if n == 0 => Err("the file has no scenes to render".into()),
+        None => Ok(root.scene.map_or(0, |s| s.value()).min(n - 1)),
+    }
+}
+
+fn report_findings(f: &primitive::Findings, warnings: &mut Warnings) {
+    if f.points > 0 {
+        warnings.push(format!("{} POINTS primitive(s) skipped: only triangles are rendered", f.points));
+    }
+    if f.lines > 0 {
+        warnings.push(format!("{} LINES/LINE_LOOP/LINE_STRIP primitive(s) skipped: only triangles are rendered", f.lines));
+    }
+    if f.non_finite_positions > 0 {
+        warnings.push(format!(
+            "{} vertex position(s) are NaN or infinite; triangles using them are kept but cannot be hit",
+            f.non_finite_positions
+        ));
+    }
+    if f.non_finite_uvs > 0 {
+        warnings.push(format!("{} texture coordinate(s) are NaN or infinite; the texture is read at (0, 0) there", f.non_finite_uvs));
+    }
+    if f.morph_targets > 0 {
+        warnings.push(format!("{} primitive(s) have morph targets; drawn without them (base shape)", f.morph_targets));
+    }
+    if f.dropped_indices > 0 {
+        warnings.push(format!("{} trailing TRIANGLES index(es) that do not make a whole triangle were ignored", f.dropped_indices));
+    }
+    let shown = f.missing_uv_sets.len().min(3);
+    for m in &f.missing_uv_sets[..shown] {
+        warnings.push(m.clone());
+    }
+    if f.missing_uv_sets.len() > shown {
+        warnings.push(format!("… and {} more primitive(s) lack the texCoord set their texture reads", f.missing_uv_sets.len() - shown));
+    }
+}

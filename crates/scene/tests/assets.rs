@@ -1,0 +1,71 @@
+//! Every `.gltf`/`.glb` under the shared assets either loads or is refused
+//! with a one-line error that names the file; none panics. The assets are
+//! not part of the repository: where they are absent the test says so and
+//! passes.
+use std::path::{Path, PathBuf};
+
+use strahl_scene::LoadOptions;
+
+/// `../../../shared/assets` from this crate (the development checkout),
+/// else `../shared/assets` from the repository root (CI).
+fn assets_dir() -> Option<PathBuf> {
+    let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    [crate_dir.join("../../../shared/assets"), crate_dir.join("../../shared/assets")].into_iter().find(|p| p.is_dir())
+}
+
+fn scene_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let mut entries: Vec<_> = entries.flatten().map(|e| e.path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            scene_files(&p, out);
+        } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_shared_asset_loads_or_is_refused_cleanly() {
+    let Some(dir) = assets_dir() else {
+        eprintln!("note: shared/assets not found next to the repository; skipping the real-asset test");
+        return;
+    };
+    let mut files = Vec::new();
+    scene_files(&dir, &mut files);
+    assert!(!files.is_empty(), "no glTF files under {}", dir.display());
+    let options = LoadOptions { headlight: true, ..Default::default() };
+    let mut loaded = 0;
+    for file in &files {
+        // 7.66 M triangles: checked in release (benchmark, `strahl info`).
+        if cfg!(debug_assertions) && file.to_string_lossy().contains("24_gpu_instancing") {
+            eprintln!("note: skipping {} in a debug build", file.display());
+            continue;
+        }
+        match std::panic::catch_unwind(|| strahl_scene::load(file, &options)) {
+            Ok(Ok(scene)) => {
+                loaded += 1;
+                assert_eq!(scene.normals.len(), scene.positions.len());
+                assert_eq!(scene.material_ids.len(), scene.positions.len());
+                assert!(scene.material_ids.iter().all(|&m| (m as usize) < scene.materials.len()));
+                assert!(scene.camera < scene.cameras.len());
+                for uvs in [&scene.base_uvs, &scene.emissive_uvs] {
+                    assert!(uvs.is_empty() || uvs.len() == scene.positions.len());
+                }
+                assert!(scene.colors.is_empty() || scene.colors.len() == scene.positions.len());
+                for n in scene.normals.iter().flatten() {
+                    let len = n.length();
+                    assert!(len == 0.0 || (len - 1.0).abs() < 1e-3, "{}: normal {n} not unit", file.display());
+                }
+            }
+            Ok(Err(e)) => {
+                let text = e.to_string();
+                assert!(text.starts_with(&file.display().to_string()) && !text.contains('\n'), "{text}");
+                eprintln!("refused: {text}");
+            }
+            Err(_) => panic!("{} panicked while loading", file.display()),
+        }
+    }
+    eprintln!("{loaded} of {} shared assets loaded", files.len());
+}
