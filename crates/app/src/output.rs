@@ -42,13 +42,13 @@ pub fn write(film: &Film, output: &Output, options: &WriteOptions) -> anyhow::Re
 }
 
 /// Linear RGBA, 32-bit float (or 16-bit with `half`), values exactly as
-/// rendered; scanlines stored top first, ZIP-compressed in blocks of 16
-/// lines (lossless, and what Blender and Mitsuba write too). The increasing
-/// line order keeps the file's bytes independent of how many threads
-/// compressed it.
+/// rendered; scanlines stored top first, RLE-compressed (lossless; on the
+/// dragon benchmark at 1080p it writes in half the time of ZIP, and the
+/// black background still compresses). The increasing line order keeps the
+/// file's bytes independent of how many threads compressed it.
 fn write_exr(film: &Film, path: &std::path::Path, half: bool) -> anyhow::Result<()> {
     use exr::prelude::*;
-    let encoding = Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
+    let encoding = Encoding { compression: Compression::RLE, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
     let (w, h) = (film.width as usize, film.height as usize);
     let px = |p: Vec2<usize>| film.pixels[p.y() * w + p.x()];
     let file = BufWriter::new(File::create(path)?);
