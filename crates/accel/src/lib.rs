@@ -1,13 +1,58 @@
 //! # strahl-accel
 //!
 //! A BVH over world-space triangles answering the two queries a ray tracer
-//! asks: the closest hit along a ray, and whether a shadow segment is
-//! blocked. (Placeholder: brute force until issue 3 lands the obvhs BVH;
-//! the API is the one the renderer uses.)
+//! asks: the closest hit along a ray ([`Bvh::closest_hit`]), and whether a
+//! shadow segment is blocked ([`Bvh::occluded`]).
+//!
+//! How it works, one file per job:
+//! - [`Bvh::build`] (`build.rs`): drops degenerate and non-finite
+//!   triangles (keeping the input numbering), builds a binary BVH with
+//!   obvhs' parallel PLOC builder (plus its reinsertion optimizer and,
+//!   for [`BuildQuality::High`], its triangle pre-splits).
+//! - `collapse.rs` turns it, in parallel, into an 8-wide compressed BVH
+//!   (CWBVH, Ylitie et al. 2017: 80-byte nodes, 8-bit child boxes) with
+//!   the paper's SAH dynamic programme, octant-ordered children, and every
+//!   child box quantized so that it provably contains its content
+//!   (`quantize.rs`, checked in `f64`).
+//! - The triangles are copied in BVH order, four to a block,
+//!   struct-of-arrays (`layout.rs`), with a slot-to-input-index map.
+//! - Traversal (`traverse.rs`) is the CWBVH stack traversal with our own
+//!   conservative ray–box test (`node.rs`: no fixed `t > 1e-4` cut-off,
+//!   no box missed through rounding) and a stack sized from the tree's
+//!   measured depth (deep trees use a per-thread buffer; never a silent
+//!   overflow).
+//! - Triangles are tested with the watertight test of Woop, Benthin and
+//!   Wald (JCGT 2013) (`watertight.rs`): a ray aimed at a shared edge or
+//!   vertex of a closed mesh always hits one of its triangles.
+//! - On x86-64 CPUs with AVX2 and FMA (detected at run time) the box test
+//!   runs on all 8 children at once and the triangle test on a block of 4
+//!   (`simd_x86.rs`); elsewhere a portable scalar path gives the same
+//!   triangle answers bit for bit.
+//! - [`offset_ray_origin`] (`offset.rs`) moves secondary-ray origins off the
+//!   surface (Wächter & Binder, Ray Tracing Gems ch. 6).
+//!
+//! No type of obvhs appears in this API. Queries allocate nothing and take
+//! `&self`; a [`Bvh`] is `Send + Sync`.
 use glam::Vec3;
 
-/// A ray `origin + t · direction`; `direction` need not be unit length
-/// (`t` is measured in multiples of it).
+#[cfg(test)]
+mod brute_force_tests;
+mod build;
+mod collapse;
+mod layout;
+mod node;
+mod offset;
+mod quantize;
+#[cfg(target_arch = "x86_64")]
+mod simd_x86;
+mod traverse;
+mod watertight;
+
+pub use build::{BuildQuality, Bvh, BvhStats};
+pub use offset::offset_ray_origin;
+
+/// A ray `origin + t · direction` in world space; `direction` need not be
+/// unit length (`t` is measured in multiples of it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
     pub origin: Vec3,
@@ -15,74 +60,12 @@ pub struct Ray {
 }
 
 /// The nearest intersection: `p = (1 − u − v)·v0 + u·v1 + v·v2` of
-/// triangle `triangle` (an index into the slice the BVH was built from).
+/// triangle `triangle` (an index into the slice the BVH was built from),
+/// at `p = origin + t · direction`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     pub triangle: u32,
     pub t: f32,
     pub u: f32,
     pub v: f32,
-}
-
-pub struct Bvh {
-    triangles: Vec<[Vec3; 3]>,
-}
-
-impl Bvh {
-    /// Builds over `triangles` (world space). Degenerate or non-finite
-    /// triangles are kept in the numbering but never hit.
-    pub fn build(triangles: &[[Vec3; 3]]) -> Bvh {
-        Bvh { triangles: triangles.to_vec() }
-    }
-
-    /// The nearest hit with 0 < t < `t_max`.
-    pub fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        let mut t_best = t_max;
-        for (i, tri) in self.triangles.iter().enumerate() {
-            if let Some((t, u, v)) = intersect(ray, tri) {
-                if t < t_best {
-                    t_best = t;
-                    best = Some(Hit { triangle: i as u32, t, u, v });
-                }
-            }
-        }
-        best
-    }
-
-    /// Whether any triangle is hit with 0 < t < `t_max`.
-    pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        self.triangles.iter().any(|tri| matches!(intersect(ray, tri), Some((t, _, _)) if t < t_max))
-    }
-}
-
-/// Moves a point off a surface along the geometric normal `n` (any length,
-/// either side) so that a ray leaving it toward the `n` side does not hit
-/// the surface it starts on.
-pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
-    let n = n.normalize_or_zero();
-    p + n * (1e-4 * (1.0 + p.abs().max_element()))
-}
-
-fn intersect(ray: &Ray, [v0, v1, v2]: &[Vec3; 3]) -> Option<(f32, f32, f32)> {
-    let e1 = *v1 - *v0;
-    let e2 = *v2 - *v0;
-    let pv = ray.direction.cross(e2);
-    let det = e1.dot(pv);
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let inv = 1.0 / det;
-    let tv = ray.origin - *v0;
-    let u = tv.dot(pv) * inv;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let qv = tv.cross(e1);
-    let v = ray.direction.dot(qv) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = e2.dot(qv) * inv;
-    (t > 0.0).then_some((t, u, v))
 }

@@ -1,0 +1,178 @@
+//! CWBVH stack traversal (Ylitie et al. 2017, as in obvhs' `traverse!`),
+//! written against a [`Kernel`] so the same loop runs with the portable
+//! tests or, compiled with AVX2 enabled, the SIMD ones.
+//!
+//! State: a *node group* (first child node index, and in the high byte the
+//! children still to visit, in nearest-first bit order, with the node's
+//! `imask` in the low byte) and a *triangle group* (first slot, 24 bits of
+//! slots to test). Each descent pushes at most one node group, so the stack
+//! never holds more entries than the tree has levels; the caller passes a
+//! stack at least that deep (checked: an overflow panics, never corrupts).
+use std::mem::MaybeUninit;
+
+use crate::layout::{LANES, TriBlock};
+use crate::node::Node;
+use crate::watertight::{self, LaneHit, RayPrep};
+
+/// Box tests use the current closest `t` enlarged by this factor, so a
+/// triangle whose rounded `t` is just below it is never culled.
+const TMAX_GROW: f32 = 1.0 + 1.0 / 65536.0;
+
+/// The ray–box and ray–triangle tests the traversal is built from.
+pub(crate) trait Kernel {
+    /// Traversal hit mask of `node`'s children (see `Node::child_bits`).
+    fn node(node: &Node, r: &RayPrep, t_max: f32) -> u32;
+    /// Closest hit with 0 < t < `t_max` among the lanes in `lanes`.
+    fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)>;
+    /// Whether any lane in `lanes` is hit with 0 < t < `t_max`.
+    fn any(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> bool;
+}
+
+/// Plain Rust tests: `Node::intersect` and the scalar watertight test.
+pub(crate) struct Portable;
+
+impl Kernel for Portable {
+    #[inline(always)]
+    fn node(node: &Node, r: &RayPrep, t_max: f32) -> u32 {
+        node.intersect(r, t_max)
+    }
+    #[inline(always)]
+    fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
+        watertight::closest_in_block(block, lanes, r, t_max)
+    }
+    #[inline(always)]
+    fn any(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> bool {
+        watertight::any_in_block(block, lanes, r, t_max)
+    }
+}
+
+/// The parts of a BVH the traversal reads.
+#[derive(Clone, Copy)]
+pub(crate) struct Tree<'a> {
+    pub nodes: &'a [Node],
+    pub blocks: &'a [TriBlock],
+}
+
+/// A traversal stack over caller-provided, uninitialised storage.
+pub(crate) struct Stack<'a> {
+    buf: &'a mut [MaybeUninit<u64>],
+    len: usize,
+}
+
+impl<'a> Stack<'a> {
+    pub fn new(buf: &'a mut [MaybeUninit<u64>]) -> Self {
+        Stack { buf, len: 0 }
+    }
+    #[inline(always)]
+    fn push(&mut self, v: u64) {
+        // Bounds-checked: the build sizes the stack from the tree depth, so
+        // this cannot fail, but if it ever did it must not go unnoticed.
+        self.buf[self.len].write(v);
+        self.len += 1;
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<u64> {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: entries below `len` were written by `push`.
+        Some(unsafe { self.buf[self.len].assume_init() })
+    }
+}
+
+#[inline(always)]
+fn pack(base: u32, mask: u32) -> u64 {
+    ((base as u64) << 32) | mask as u64
+}
+
+/// Walks the tree, calling `leaf(block index, lanes, t_max)` for each
+/// block with candidate triangles; `leaf` returns the new `t_max` (or
+/// `None` to stop at once). Returns after the tree is exhausted.
+#[inline(always)]
+fn walk<K: Kernel>(
+    tree: Tree,
+    r: &RayPrep,
+    mut t_max: f32,
+    stack: &mut Stack,
+    mut leaf: impl FnMut(usize, u32, f32) -> Option<f32>,
+) {
+    if tree.nodes.is_empty() {
+        return;
+    }
+    // The root as the only child of a virtual parent.
+    let (mut group_base, mut group_mask) = (0u32, 0x8000_0000u32);
+    let (mut slot_base, mut slot_mask) = (0u32, 0u32);
+    loop {
+        while slot_mask != 0 {
+            let block = slot_mask.trailing_zeros() / LANES as u32;
+            let shift = block * LANES as u32;
+            let lanes = (slot_mask >> shift) & ((1 << LANES) - 1);
+            slot_mask &= !(((1 << LANES) - 1) << shift);
+            match leaf((slot_base / LANES as u32 + block) as usize, lanes, t_max) {
+                Some(t) => t_max = t,
+                None => return,
+            }
+        }
+        if group_mask & 0xff00_0000 != 0 {
+            let bit = 31 - group_mask.leading_zeros();
+            group_mask &= !(1 << bit);
+            if group_mask & 0xff00_0000 != 0 {
+                stack.push(pack(group_base, group_mask));
+            }
+            let slot = (bit - 24) ^ r.oct;
+            // Inner children are stored in slot order: count those before.
+            let rel = (group_mask & 0xff & ((1 << slot) - 1)).count_ones();
+            let node = &tree.nodes[(group_base + rel) as usize];
+            let hits = K::node(node, r, t_max * TMAX_GROW);
+            group_base = node.child_base;
+            group_mask = (hits & 0xff00_0000) | node.imask as u32;
+            slot_base = node.slot_base;
+            slot_mask = hits & 0x00ff_ffff;
+        } else {
+            group_mask = 0;
+        }
+        if slot_mask == 0 && group_mask & 0xff00_0000 == 0 {
+            match stack.pop() {
+                Some(g) => (group_base, group_mask) = ((g >> 32) as u32, g as u32),
+                None => return,
+            }
+        }
+    }
+}
+
+/// Closest hit with 0 < t < `t_max`: the triangle slot and the hit.
+#[inline(always)]
+pub(crate) fn closest<K: Kernel>(
+    tree: Tree,
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+) -> Option<(usize, LaneHit)> {
+    let mut best = None;
+    walk::<K>(tree, r, t_max, stack, |block, lanes, t| {
+        match K::closest(&tree.blocks[block], lanes, r, t) {
+            Some((lane, h)) => {
+                best = Some((block * LANES + lane, h));
+                Some(h.t)
+            }
+            None => Some(t),
+        }
+    });
+    best
+}
+
+/// Whether anything is hit with 0 < t < `t_max`; stops at the first hit.
+#[inline(always)]
+pub(crate) fn occluded<K: Kernel>(tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> bool {
+    let mut hit = false;
+    walk::<K>(tree, r, t_max, stack, |block, lanes, t| {
+        if K::any(&tree.blocks[block], lanes, r, t) {
+            hit = true;
+            None
+        } else {
+            Some(t)
+        }
+    });
+    hit
+}
