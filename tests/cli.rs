@@ -51,6 +51,9 @@ fn bad_flags_are_one_line_errors() {
         (vec!["--light-units", "lumens"], "--light-units"),
         (vec!["--threads", "0"], "--threads"),
         (vec!["--png-transform", "gamma"], "--png-transform"),
+        (vec!["--max-memory", "lots"], "--max-memory"),
+        (vec!["--width", "60000", "--height", "60000"], "--max-memory"),
+        (vec!["--width", "2000", "--height", "2000", "--max-memory", "1M"], "--max-memory"),
     ];
     for (extra, mention) in cases {
         let mut args = vec!["render", &tri, "-o", &out];

@@ -9,7 +9,7 @@ use strahl_scene::{load_bytes, LoadOptions};
 use strahl_shade::{render, RenderSettings};
 
 fuzz_target!(|data: &[u8]| {
-    let options = LoadOptions { headlight: true, ..LoadOptions::default() };
+    let options = LoadOptions { headlight: true, max_memory: Some(256 << 20), ..LoadOptions::default() };
     let Ok(scene) = load_bytes(data, Path::new("fuzz.gltf"), Path::new("/nonexistent-strahl-fuzz"), &options) else {
         return;
     };

@@ -103,6 +103,23 @@ pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> a
     Ok((w, h))
 }
 
+/// Bytes per pixel while rendering and writing: the RGBA float film plus
+/// the largest encoding buffer (EXR float RGBA).
+pub const BYTES_PER_PIXEL: u64 = 16 + 16;
+
+/// Refuses an image whose buffers would not fit in `max_memory`.
+pub fn check_framebuffer(width: u32, height: u32, max_memory: u64) -> anyhow::Result<()> {
+    let need = width as u64 * height as u64 * BYTES_PER_PIXEL;
+    if need > max_memory {
+        return Err(usage(format!(
+            "a {width}×{height} image would need about {} of memory, more than the limit of {} (--max-memory)",
+            strahl_scene::human_bytes(need),
+            strahl_scene::human_bytes(max_memory)
+        )));
+    }
+    Ok(())
+}
+
 /// Options of the written files.
 #[derive(Clone, Copy, Debug)]
 pub struct WriteOptions {

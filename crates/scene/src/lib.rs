@@ -27,8 +27,8 @@ pub use error::LoadError;
 pub use extras::{LIGHT_KEYS, MATERIAL_KEYS};
 pub use light::{LUMINOUS_EFFICACY, LightKind, LightOverrides, LightUnits, Lightsource};
 pub use load::{
-    AUTOMATIC_YFOV_DEGREES, CameraSelect, IGNORED_EXTENSIONS, LoadOptions, MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS,
-    automatic_camera, khr_texture_transform, load, load_bytes,
+    AUTOMATIC_YFOV_DEGREES, BYTES_PER_TRIANGLE, CameraSelect, IGNORED_EXTENSIONS, LoadOptions, MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS,
+    automatic_camera, human_bytes, khr_texture_transform, load, load_bytes,
 };
 pub use material::{Material, MaterialOverrides, Phong};
 pub use scene::{Scene, SceneStats};

@@ -149,3 +149,18 @@ fn summary_reports_counts_lights_materials_cameras_and_warnings() {
         assert!(text.contains(want), "missing {want:?} in:\n{text}");
     }
 }
+
+/// `max_memory` refuses, from the accessor counts and before decoding, a
+/// scene whose triangles (every instance counted) would not fit.
+#[test]
+fn memory_limit_counts_every_drawn_triangle() {
+    let mut g = Gltf::new();
+    let m = triangle(&mut g);
+    let nodes: Vec<usize> = (0..10).map(|i| g.node(json!({ "mesh": m, "translation": [i as f32, 0.0, 0.0] }))).collect();
+    g.scene(&nodes);
+    let per = strahl_scene::BYTES_PER_TRIANGLE;
+    let e = g.load(&LoadOptions { max_memory: Some(9 * per), ..defaults() }).unwrap_err().to_string();
+    assert!(e.contains("10 triangles") && e.contains("--max-memory"), "{e}");
+    let ok = g.load(&LoadOptions { max_memory: Some(10 * per), ..defaults() }).unwrap();
+    assert_eq!(ok.triangle_count(), 10);
+}

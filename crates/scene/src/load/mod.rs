@@ -2,6 +2,7 @@
 //! what it finds by the contract (sections Input, Camera, Lights,
 //! Materials). Each step lives in its own module.
 mod accessor;
+mod budget;
 mod buffers;
 mod camera;
 mod geometry;
@@ -17,6 +18,7 @@ mod warnings;
 
 use std::path::Path;
 
+pub use budget::{BYTES_PER_TRIANGLE, human_bytes};
 pub use camera::{AUTOMATIC_YFOV_DEGREES, automatic_camera};
 pub use source::{IGNORED_EXTENSIONS, SUPPORTED_EXTENSIONS};
 pub use textures::{MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, khr_texture_transform};
@@ -34,6 +36,10 @@ pub struct LoadOptions {
     pub light_units: LightUnits,
     /// Add the headlight when the scene has no light (`--no-headlight` clears it).
     pub headlight: bool,
+    /// Refuse, before decoding any geometry, a scene whose triangles would
+    /// take more than this many bytes ([`BYTES_PER_TRIANGLE`] each, counted
+    /// from the accessors). `None`: no limit.
+    pub max_memory: Option<u64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -64,6 +70,17 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
 
     let scene_index = select_scene(root, options.scene).map_err(fail)?;
     let walked = walk::walk(root, scene_index, &buffers, &mut warnings).map_err(fail)?;
+    if let Some(limit) = options.max_memory {
+        let triangles = budget::triangles(root, &walked.draws);
+        let need = triangles.saturating_mul(BYTES_PER_TRIANGLE);
+        if need > limit {
+            return Err(fail(format!(
+                "the scene would need about {} for {triangles} triangles (counted from its accessors), more than the memory limit of {} (--max-memory)",
+                human_bytes(need),
+                human_bytes(limit)
+            )));
+        }
+    }
 
     let mut table = materials::map_all(root, &mut warnings).map_err(fail)?;
     // Decode only meshes that are drawn, each once however often drawn.
