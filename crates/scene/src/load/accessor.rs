@@ -158,14 +158,7 @@ pub(crate) fn read_floats(
         }
     }
     if let Some(sparse) = &accessor.sparse {
-        let indices = sparse_indices(root, buffers, sparse, l.count, index, what)?;
-        let (bytes, _) = view_bytes(root, buffers, sparse.values.buffer_view.value())
-            .map_err(|e| format!("{what}: accessor {index} sparse values: {e}"))?;
-        let offset = usize_of(sparse.values.byte_offset.0, "byteOffset")?;
-        let values = elements(bytes, offset, elem, elem, indices.len())
-            .ok_or_else(|| format!("{what}: accessor {index}: sparse values reach past the end of their bufferView"))?;
-        for (i, v) in indices.into_iter().zip(values) {
-            let i = i as usize;
+        for (i, v) in sparse_substitutions(root, buffers, sparse, l.count, elem, index, what)? {
             for (slot, c) in out[i * l.dims..(i + 1) * l.dims].iter_mut().zip(v.chunks_exact(csize)) {
                 *slot = component(c, l.component, l.normalized);
             }
@@ -199,17 +192,31 @@ pub(crate) fn read_indices(root: &Root, buffers: &Buffers<'_>, index: usize, wha
         }
     }
     if let Some(sparse) = &accessor.sparse {
-        let indices = sparse_indices(root, buffers, sparse, l.count, index, what)?;
-        let (bytes, _) = view_bytes(root, buffers, sparse.values.buffer_view.value())
-            .map_err(|e| format!("{what}: accessor {index} sparse values: {e}"))?;
-        let offset = usize_of(sparse.values.byte_offset.0, "byteOffset")?;
-        let values = elements(bytes, offset, elem, elem, indices.len())
-            .ok_or_else(|| format!("{what}: accessor {index}: sparse values reach past the end of their bufferView"))?;
-        for (i, v) in indices.into_iter().zip(values) {
-            out[i as usize] = index_component(v, l.component);
+        for (i, v) in sparse_substitutions(root, buffers, sparse, l.count, elem, index, what)? {
+            out[i] = index_component(v, l.component);
         }
     }
     Ok(out)
+}
+
+/// A sparse accessor's substitutions: (element index, the new element's
+/// `elem` bytes), every index and value bounds-checked.
+fn sparse_substitutions<'a>(
+    root: &Root,
+    buffers: &'a Buffers<'_>,
+    sparse: &gltf::json::accessor::sparse::Sparse,
+    count: usize,
+    elem: usize,
+    index: usize,
+    what: &str,
+) -> Result<Vec<(usize, &'a [u8])>, String> {
+    let indices = sparse_indices(root, buffers, sparse, count, index, what)?;
+    let (bytes, _) =
+        view_bytes(root, buffers, sparse.values.buffer_view.value()).map_err(|e| format!("{what}: accessor {index} sparse values: {e}"))?;
+    let offset = usize_of(sparse.values.byte_offset.0, "byteOffset")?;
+    let values = elements(bytes, offset, elem, elem, indices.len())
+        .ok_or_else(|| format!("{what}: accessor {index}: sparse values reach past the end of their bufferView"))?;
+    Ok(indices.into_iter().map(|i| i as usize).zip(values).collect())
 }
 
 /// The element indices a sparse accessor substitutes, each checked to be
