@@ -76,7 +76,11 @@ def uv_sphere(radius, segments=48, rings=24):
         for s in range(segments):
             a = r * (segments + 1) + s
             b = a + segments + 1
-            idx += [a, b, a + 1, a + 1, b, b + 1]
+            # The first and last rings meet at a pole: skip their zero-area halves.
+            if r > 0:
+                idx += [a, b, a + 1]
+            if r < rings - 1:
+                idx += [a + 1, b, b + 1]
     return pos, nrm, idx
 
 

@@ -241,3 +241,20 @@ fn summary_line_names_the_files() {
     assert!(err.contains("32×24") && err.contains("Mrays/s") && err.contains("s.png"), "{err}");
     assert_eq!(files_in(&dir), ["s.png"]);
 }
+
+/// The README's first command, smaller: the showcase loads with no warning
+/// and lights every object.
+#[test]
+fn showcase_renders_cleanly() {
+    let dir = scratch("showcase");
+    let out = dir.join("showcase.exr");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/showcase.gltf");
+    let o = strahl(&["render", scene.to_str().unwrap(), "--width", "96", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(!err.contains("warning"), "{err}");
+    let img = read_image(&out).unwrap();
+    assert_eq!((img.width, img.height), (96, 54), "16:9 from the camera's aspectRatio");
+    let lit = img.rgb.iter().filter(|p| p.iter().any(|&c| c > 0.05)).count();
+    assert!(lit > img.rgb.len() / 2, "most of the frame is lit ground and objects ({lit})");
+}
