@@ -157,7 +157,13 @@ pub fn summary(scene: &Scene) -> SceneSummary {
                 diffuse: a3(m.diffuse),
                 specular: a3(m.specular),
                 shininess: m.shininess,
-                overridden: [("ambient", m.ambient_override), ("diffuse", m.diffuse_override), ("specular", m.specular_override)]
+                // An overridden shininess shows as one that differs from the roughness mapping.
+                overridden: [
+                    ("ambient", m.ambient_override),
+                    ("diffuse", m.diffuse_override),
+                    ("specular", m.specular_override),
+                    ("shininess", m.shininess != m.pbr_shininess),
+                ]
                     .into_iter()
                     .filter_map(|(k, on)| on.then_some(k))
                     .collect(),
