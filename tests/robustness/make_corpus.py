@@ -199,6 +199,8 @@ def main():
     case("nan_normal.gltf", js(base_gltf(base_bin(normals=[(nan, 0, 1)] * 4))), "warn", ["normal"])
     case("zero_normal.gltf", js(base_gltf(base_bin(normals=[(0, 0, 0)] * 4))), "warn", ["normal"])
     case("nan_uv.gltf", js(base_gltf(base_bin(uvs=[(nan, 0), (1, 1), (inf, 0), (0, 0)]))), "warn")
+    case("huge_uv.gltf", js(base_gltf(base_bin(uvs=[(1e30, 0), (1, -1e30), (3.4e38, 0), (0, 0)]))), "ok",
+         note="finite but huge texture coordinates (found by the render fuzzer: the texel index overflowed)")
     case("only_degenerate.gltf", js(base_gltf(base_bin(positions=[(0, 0, 0), (1, 1, 1), (2, 2, 2), (3, 3, 3)]))), "warn", ["degenerate"])
     case("no_meshes.gltf", mutate(lambda g: (g["scenes"][0].update(nodes=[1, 2]))), "warn", ["no triangles"])
     case("points_only.gltf", mutate(lambda g: g["meshes"][0]["primitives"][0].update(mode=0)), "warn", ["POINTS"])

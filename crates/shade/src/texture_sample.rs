@@ -36,8 +36,8 @@ impl TexelDecode {
         let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
         let sampler = tex_ref.sampler;
         let (w, h) = (texture.width, texture.height);
-        let x = uv.x as f64 * w as f64;
-        let y = uv.y as f64 * h as f64;
+        let x = into_range(uv.x as f64 * w as f64, w, sampler.wrap_s);
+        let y = into_range(uv.y as f64 * h as f64, h, sampler.wrap_t);
         match sampler.mag_filter {
             Filter::Nearest => {
                 let xi = wrap(x.floor() as i64, w, sampler.wrap_s);
@@ -64,6 +64,17 @@ impl TexelDecode {
 /// The sRGB electro-optical transfer function, c ∈ [0, 1].
 pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+}
+
+/// Moves a texel-space coordinate by whole periods (2n covers both REPEAT
+/// and MIRRORED_REPEAT), or clamps it just outside the image, so that huge
+/// coordinates (1e30 is finite) cannot overflow the integer texel index.
+fn into_range(x: f64, n: u32, mode: Wrap) -> f64 {
+    let n = n as f64;
+    match mode {
+        Wrap::Repeat | Wrap::MirroredRepeat => x.rem_euclid(2.0 * n),
+        Wrap::ClampToEdge => x.clamp(-1.0, n + 1.0),
+    }
 }
 
 /// Maps an integer texel index onto 0..n by the wrap mode.
@@ -167,6 +178,24 @@ mod tests {
         assert!((d.0[128] - 0.215_860_5).abs() < 1e-5);
         assert!((d.0[10] - 10.0 / 255.0 / 12.92).abs() < 1e-7);
         assert_eq!(TexelDecode::new(TextureDecode::Raw).0[51], 0.2);
+    }
+
+    /// Found by the render fuzzer: a finite but huge texture coordinate
+    /// overflowed the texel index.
+    #[test]
+    fn huge_coordinates_read_a_texel() {
+        let d = TexelDecode::new(TextureDecode::Raw);
+        for wrap in [Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge] {
+            for filter in [Filter::Nearest, Filter::Linear] {
+                let r = tex_ref(wrap, filter);
+                for s in [1e30f32, -1e30, f32::MAX, f32::MIN, 3.0e9] {
+                    let v = red(&d, &r, s, 1e20);
+                    assert!((0.0..=70.0).contains(&v), "{wrap:?} {filter:?} s = {s}: {v}");
+                }
+            }
+        }
+        // Clamping keeps the edge texel however far out.
+        assert!((red(&d, &tex_ref(Wrap::ClampToEdge, Filter::Nearest), 1e30, 0.1) - 30.0).abs() < 1e-4);
     }
 
     #[test]
