@@ -201,8 +201,8 @@ fn png_srgb_and_linear_transforms() {
     let mut mid_tones = 0;
     for (k, rgb) in film.rgb.iter().enumerate() {
         let (x, y) = ((k % 80) as u32, (k / 80) as u32);
-        for c in 0..3 {
-            let v = rgb[c].clamp(0.0, 1.0);
+        for (c, &value) in rgb.iter().enumerate() {
+            let v = value.clamp(0.0, 1.0);
             let want_linear = (v * 255.0).round() as u8;
             let srgb_v = if v <= 0.003_130_8 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 };
             let want_srgb = (srgb_v * 255.0).round() as u8;

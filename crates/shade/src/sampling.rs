@@ -10,8 +10,7 @@ pub fn pixel_samples(i: u32, j: u32, spp: u32, mut f: impl FnMut(f32, f32)) {
         f(0.5, 0.5);
         return;
     }
-    let rows = (1..=spp.isqrt()).rev().find(|m| spp % m == 0).unwrap_or(1);
-    let cols = spp / rows;
+    let (rows, cols) = strata(spp);
     let mut rng = PixelRng::new(i, j);
     for s in 0..spp {
         let (cx, cy) = (s % cols, s / cols);
@@ -20,6 +19,13 @@ pub fn pixel_samples(i: u32, j: u32, spp: u32, mut f: impl FnMut(f32, f32)) {
         // Rounding can land exactly on 1.0; keep the sample inside the pixel.
         f(u.min(ONE_BELOW_ONE), v.min(ONE_BELOW_ONE));
     }
+}
+
+/// The stratification grid for `spp` samples: rows × cols = spp, rows the
+/// largest divisor of spp not above √spp.
+fn strata(spp: u32) -> (u32, u32) {
+    let rows = (1..=spp.isqrt()).rev().find(|m| spp.is_multiple_of(*m)).unwrap_or(1);
+    (rows, spp / rows)
 }
 
 const ONE_BELOW_ONE: f32 = 1.0 - f32::EPSILON / 2.0;
@@ -62,12 +68,12 @@ mod tests {
             pixel_samples(10, 20, spp, |u, v| b.push((u, v)));
             assert_eq!(a, b);
             assert_eq!(a.len(), spp as usize);
-            let rows = (1..=spp.isqrt()).rev().find(|m| spp % m == 0).unwrap();
-            let cols = spp / rows;
+            let (rows, cols) = strata(spp);
             let mut cells: Vec<_> = a.iter().map(|(u, v)| ((u * cols as f32) as u32, (v * rows as f32) as u32)).collect();
             cells.sort();
             cells.dedup();
             assert_eq!(cells.len(), spp as usize, "every stratum gets one sample (spp {spp})");
+            assert!(rows * rows <= spp && rows * cols == spp);
             assert!(a.iter().all(|&(u, v)| (0.0..1.0).contains(&u) && (0.0..1.0).contains(&v)));
         }
     }
