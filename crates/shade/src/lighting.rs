@@ -79,10 +79,15 @@ pub fn light_factor(light: &Lightsource, sample: &LightSample) -> f32 {
 /// are unit vectors, n·l > 0.
 pub fn phong_terms(n: Vec3, l: Vec3, a: Vec3, light: &Lightsource, phong: &Phong) -> Vec3 {
     let n_dot_l = n.dot(l);
+    let diffuse = light.diffuse * phong.diffuse * n_dot_l;
+    let specular = light.specular * phong.specular;
+    if specular == Vec3::ZERO {
+        return diffuse; // a matte surface or light: no powf
+    }
     let r = 2.0 * n_dot_l * n - l;
     let r_dot_a = r.dot(a);
     let highlight = if r_dot_a > 0.0 { r_dot_a.powf(phong.shininess) } else { 0.0 };
-    light.diffuse * phong.diffuse * n_dot_l + light.specular * phong.specular * highlight
+    diffuse + specular * highlight
 }
 
 #[cfg(test)]
