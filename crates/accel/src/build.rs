@@ -193,17 +193,17 @@ fn bvh2_depth(bvh2: &Bvh2) -> usize {
 }
 
 /// The wide tree for `bvh2` (see `collapse.rs`). Its passes recurse once
-/// per binary level: very deep trees run single-threaded on a thread with
-/// a big enough stack.
+/// per binary level: trees deeper than `DEEP_BVH2` run single-threaded on
+/// a thread with a big enough stack.
 fn collapse(bvh2: &Bvh2) -> Wide {
-    let depth = bvh2_depth(bvh2);
-    if depth <= DEEP_BVH2 {
-        return crate::collapse::collapse(bvh2, true);
+    if let Some(wide) = crate::collapse::collapse(bvh2, DEEP_BVH2 as u32) {
+        return wide;
     }
+    let depth = bvh2_depth(bvh2);
     std::thread::scope(|s| {
         std::thread::Builder::new()
             .stack_size(depth * 2048 + (1 << 20))
-            .spawn_scoped(s, || crate::collapse::collapse(bvh2, false))
+            .spawn_scoped(s, || crate::collapse::collapse_serial(bvh2))
             .expect("spawn BVH collapse thread")
             .join()
             .expect("BVH collapse panicked")

@@ -14,6 +14,8 @@
 //!
 //! The passes recurse once per binary level; `build.rs` runs them
 //! single-threaded on a big stack when the binary tree is very deep.
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 
@@ -107,6 +109,10 @@ impl<T> Disjoint<T> {
 struct Collapser<'a> {
     bvh2: &'a Bvh2,
     parallel: bool,
+    /// With `parallel`: binary levels the recursion may go down (pool
+    /// threads have small stacks); deeper trees set `too_deep`.
+    max_level: u32,
+    too_deep: AtomicBool,
 }
 
 impl Collapser<'_> {
@@ -120,6 +126,10 @@ impl Collapser<'_> {
     fn cost(&self, n: usize, level: u32, choices: &Disjoint<[Choice; 7]>) -> ([f32; 7], u32) {
         let node = &self.bvh2.nodes[n];
         let area = node.aabb().half_area();
+        if level > self.max_level {
+            self.too_deep.store(true, Ordering::Relaxed);
+            return ([0.0; 7], 1);
+        }
         if node.is_leaf() {
             debug_assert_eq!(node.prim_count, 1);
             // SAFETY: only this call writes index n.
@@ -230,34 +240,33 @@ impl Collapser<'_> {
         // Slot s prefers the child furthest toward the direction whose sign
         // bits are s (bit 2: −x, bit 1: −y, bit 0: −z): greedy, cheapest first.
         let center = self.bvh2.nodes[n].aabb().center();
-        let mut cost = [[f32::INFINITY; 8]; 8];
+        // cost[8c + s]; pairs already ruled out are +inf.
+        let mut cost = [f32::INFINITY; 64];
         for (c, &k) in kids.iter().enumerate() {
             let v = self.bvh2.nodes[k].aabb().center() - center;
-            for (s, slot_cost) in cost[c].iter_mut().enumerate() {
+            for s in 0..8 {
                 let d = glam::Vec3A::new(
                     if s & 4 != 0 { -1.0 } else { 1.0 },
                     if s & 2 != 0 { -1.0 } else { 1.0 },
                     if s & 1 != 0 { -1.0 } else { 1.0 },
                 );
-                *slot_cost = d.dot(v);
+                // A non-finite cost (never for finite boxes) must not
+                // keep the child from being placed.
+                cost[8 * c + s] = if d.dot(v).is_finite() { d.dot(v) } else { 0.0 };
             }
         }
         let mut slots = [None; 8];
-        let mut placed = [false; 8];
         for _ in 0..kids.len() {
-            let mut best = (f32::INFINITY, 0, 0);
-            for c in 0..kids.len() {
-                if placed[c] {
-                    continue;
-                }
-                for s in 0..8 {
-                    if slots[s].is_none() && (cost[c][s] < best.0 || best.0 == f32::INFINITY) {
-                        best = (cost[c][s], c, s);
-                    }
-                }
+            // The cheapest remaining pair (first in (child, slot) order on
+            // ties); a branch-free minimum, then its position.
+            let min = cost.iter().fold(f32::INFINITY, |m, &x| m.min(x));
+            let i = cost.iter().position(|&x| x == min).unwrap_or(0);
+            let (c, s) = (i / 8, i % 8);
+            slots[s] = Some(kids[c]);
+            cost[8 * c..8 * c + 8].fill(f32::INFINITY);
+            for row in cost.chunks_exact_mut(8) {
+                row[s] = f32::INFINITY;
             }
-            placed[best.1] = true;
-            slots[best.2] = Some(kids[best.1]);
         }
         slots
     }
@@ -380,21 +389,36 @@ impl Collapser<'_> {
 }
 
 /// Collapses `bvh2` (PLOC output: one primitive per binary leaf) into the
-/// wide tree. `parallel`: fork onto the current rayon pool (the recursion
-/// then runs on pool threads, so only for trees of moderate depth).
-pub(crate) fn collapse(bvh2: &Bvh2, parallel: bool) -> Wide {
-    let c = Collapser { bvh2, parallel };
+/// wide tree on the current rayon pool; `None` if the binary tree is
+/// deeper than `max_level` levels (then use [`collapse_serial`] on a
+/// thread with a big stack).
+pub(crate) fn collapse(bvh2: &Bvh2, max_level: u32) -> Option<Wide> {
+    run(Collapser { bvh2, parallel: true, max_level, too_deep: AtomicBool::new(false) })
+}
+
+/// [`collapse`] on the calling thread, however deep the tree: the stack
+/// must have room for its depth.
+pub(crate) fn collapse_serial(bvh2: &Bvh2) -> Wide {
+    let c = Collapser { bvh2, parallel: false, max_level: u32::MAX, too_deep: AtomicBool::new(false) };
+    run(c).expect("no depth limit")
+}
+
+fn run(c: Collapser) -> Option<Wide> {
+    let bvh2 = c.bvh2;
     let n = bvh2.nodes.len();
     let mut choices = vec![[Choice::default(); 7]; n];
     c.cost(0, 0, &Disjoint(choices.as_mut_ptr(), n));
+    if c.too_deep.load(Ordering::Relaxed) {
+        return None;
+    }
     let mut sizes = vec![(0u32, 0u32); n];
     let (nodes, slots) = c.measure(0, 0, &choices, &Disjoint(sizes.as_mut_ptr(), n));
     let mut out_nodes = vec![Node::default(); nodes as usize];
     let mut out_slots = vec![u32::MAX; slots as usize];
     let (root, desc) = out_nodes.split_first_mut().expect("at least the root");
     c.emit(0, 0, root, desc, 1, &mut out_slots, 0, &choices, &sizes);
-    Wide {
+    Some(Wide {
         nodes: out_nodes,
         slots: out_slots,
-    }
+    })
 }

@@ -96,10 +96,54 @@ pub(crate) fn requantize(node: &mut Node, bounds: &Aabb, child_bounds: &[Aabb; 8
         let (grid, e) = Grid::new(bounds.min[a], bounds.max[a]);
         node.p[a] = bounds.min[a];
         node.e[a] = e;
-        for (c, b) in child_bounds.iter().enumerate() {
+        let lo = grid.floor8(&child_bounds.map(|b| b.min[a]));
+        let hi = grid.ceil8(&child_bounds.map(|b| b.max[a]));
+        for c in 0..8 {
             let occupied = node.meta[c] != 0;
-            node.q[2 * a][c] = if occupied { grid.floor(b.min[a]) } else { 0 };
-            node.q[2 * a + 1][c] = if occupied { grid.ceil(b.max[a]) } else { 0 };
+            node.q[2 * a][c] = if occupied { lo[c] } else { 0 };
+            node.q[2 * a + 1][c] = if occupied { hi[c] } else { 0 };
+        }
+    }
+}
+
+impl Grid {
+    /// [`Grid::floor`] of 8 values: a closed-form guess for all lanes at
+    /// once (straight-line code the compiler vectorizes), checked exactly;
+    /// the rare lane whose guess fails the check takes the scalar search.
+    fn floor8(&self, xs: &[f32; 8]) -> [u8; 8] {
+        let mut q = [0i32; 8];
+        let mut ok = true;
+        for c in 0..8 {
+            let x = xs[c] as f64;
+            let target = x - x.abs() * MARGIN;
+            // In 0..=255: truncation is floor, and i32 converts in SIMD.
+            q[c] = ((target - self.p) * self.inv).clamp(0.0, 255.0) as i32;
+            ok &= q[c] == 0 || self.p + q[c] as f64 * self.spacing <= target;
+        }
+        if ok {
+            q.map(|q| q as u8)
+        } else {
+            xs.map(|x| self.floor(x))
+        }
+    }
+
+    /// [`Grid::ceil`] of 8 values, as [`Grid::floor8`].
+    fn ceil8(&self, xs: &[f32; 8]) -> [u8; 8] {
+        let mut q = [0i32; 8];
+        let mut ok = true;
+        for c in 0..8 {
+            let x = xs[c] as f64;
+            let target = x + x.abs() * MARGIN;
+            let y = ((target - self.p) * self.inv).clamp(0.0, 255.0);
+            let t = y as i32;
+            let up = (t as f64) < y;
+            q[c] = if x <= self.p { 0 } else { (t + up as i32).max(1) };
+            ok &= x <= self.p || q[c] == 255 || self.p + q[c] as f64 * self.spacing >= target;
+        }
+        if ok {
+            q.map(|q| q as u8)
+        } else {
+            xs.map(|x| self.ceil(x))
         }
     }
 }
@@ -107,6 +151,21 @@ pub(crate) fn requantize(node: &mut Node, bounds: &Aabb, child_bounds: &[Aabb; 8
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Flat boxes (zero extent on an axis, as for an axis-aligned floor)
+    /// take the exact search in `floor8` / `ceil8`.
+    #[test]
+    fn flat_boxes_are_contained() {
+        for x in [0.0f32, 1.0, -3.5, 1e-30, 7e20, -123.456] {
+            let (grid, _) = Grid::new(x, x);
+            let lo = grid.floor8(&[x; 8]);
+            let hi = grid.ceil8(&[x; 8]);
+            for c in 0..8 {
+                assert!(grid.plane(lo[c] as u32) <= x as f64);
+                assert!(grid.plane(hi[c] as u32) >= x as f64);
+            }
+        }
+    }
 
     #[test]
     fn planes_contain_the_boxes() {
@@ -129,6 +188,14 @@ mod tests {
             assert!(grid.plane(hi as u32) >= v[2] as f64, "{v:?}");
             assert!(grid.plane(255) >= v[3] as f64);
             assert!(lo <= hi);
+            // The 8-lane versions: as safe, and at most one step looser.
+            let lo8 = grid.floor8(&[v[1]; 8]);
+            let hi8 = grid.ceil8(&[v[2]; 8]);
+            for c in 0..8 {
+                assert!(grid.plane(lo8[c] as u32) <= v[1] as f64, "{v:?}");
+                assert!(grid.plane(hi8[c] as u32) >= v[2] as f64, "{v:?}");
+                assert!(lo8[c] + 1 >= lo && hi8[c] <= hi.saturating_add(1), "{v:?}");
+            }
         }
     }
 }
