@@ -12,7 +12,7 @@ fn scan(tris: &[[Vec3; 3]], ray: &Ray, t_max: f32) -> Option<Hit> {
     if t_max.is_nan() || t_max <= 0.0 {
         return None;
     }
-    let r = RayPrep::new(ray.origin, ray.direction)?;
+    let r = RayPrep::new(ray.origin, ray.direction, (ray.origin, ray.origin))?;
     let mut best: Option<Hit> = None;
     let mut t_best = t_max;
     for (i, t) in tris.iter().enumerate() {
@@ -35,7 +35,7 @@ fn scan(tris: &[[Vec3; 3]], ray: &Ray, t_max: f32) -> Option<Hit> {
 }
 
 fn t_of(tris: &[[Vec3; 3]], id: u32, ray: &Ray) -> Option<f32> {
-    let r = RayPrep::new(ray.origin, ray.direction)?;
+    let r = RayPrep::new(ray.origin, ray.direction, (ray.origin, ray.origin))?;
     let mut b = TriBlock::default();
     b.set(0, &tris[id as usize]);
     intersect_lane(&b, 0, &r, f32::INFINITY).map(|h| h.t)
@@ -180,7 +180,7 @@ fn stack_of_depth_minus_one_suffices() {
         let mut bvh = Bvh::build_with(&tris, quality);
         let depth = bvh.stats().max_depth;
         assert!(depth >= 4, "{depth}");
-        bvh.force_deep_stack(depth - 1);
+        bvh.force_deep_stack(crate::traverse::stack_need(depth));
         check(&bvh, &tris, 800, 13);
     }
 }

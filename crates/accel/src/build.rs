@@ -20,7 +20,7 @@ use crate::{Hit, Ray};
 
 /// Stack entries kept on the call stack; deeper trees use a per-thread
 /// buffer (allocated once per thread, not per ray).
-const INLINE_STACK: usize = 64;
+const INLINE_STACK: usize = 128;
 
 /// Binary trees deeper than this are collapsed single-threaded on a
 /// thread with a stack big enough for the recursion.
@@ -135,9 +135,11 @@ pub struct Bvh {
     blocks: Vec<TriBlock>,
     /// Input triangle index per slot (`u32::MAX` for padding).
     ids: Vec<u32>,
-    /// Stack entries a query may need (the tree's depth; at most depth − 1
-    /// are ever used).
+    /// Stack entries a query may need (`traverse::stack_need` of the depth).
     stack_need: usize,
+    /// A box holding every node's corner `p` (the root's decoded box), for
+    /// the box test's slack.
+    corners: (Vec3, Vec3),
     /// Tests: take the per-thread stack path even for shallow trees.
     #[cfg(test)]
     force_deep_stack: bool,
@@ -231,6 +233,7 @@ impl Bvh {
             blocks: Vec::new(),
             ids: Vec::new(),
             stack_need: 0,
+            corners: (Vec3::ZERO, Vec3::ZERO),
             kernel: Kernel::detect(),
             input_triangles: triangles.len(),
             triangles: valid.len(),
@@ -316,7 +319,11 @@ impl Bvh {
         self.blocks = blocks;
         self.ids = ids.into_iter().flatten().collect();
         self.max_depth = self.depth();
-        self.stack_need = self.max_depth;
+        self.stack_need = traverse::stack_need(self.max_depth);
+        if let Some(root) = self.nodes.first() {
+            let p = Vec3::from(root.p);
+            self.corners = (p, p + Vec3::from(root.spacing()) * 255.0);
+        }
     }
 
     /// Levels on the longest root-to-leaf path, without recursion.
@@ -406,10 +413,10 @@ impl Bvh {
         if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
             return None;
         }
-        let r = RayPrep::new(ray.origin, ray.direction)?;
+        let r = RayPrep::new(ray.origin, ray.direction, self.corners)?;
         let tree = self.tree();
         let found: Option<(usize, LaneHit)> = self.with_stack(|stack| match self.kernel {
-            Kernel::Portable => traverse::closest::<Portable>(tree, &r, t_max, stack),
+            Kernel::Portable => traverse::closest_near_first::<Portable>(tree, &r, t_max, stack),
             // SAFETY: Kernel::Avx2 is only chosen when the CPU has it.
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2 => unsafe { crate::simd_x86::closest(tree, &r, t_max, stack) },
@@ -429,7 +436,7 @@ impl Bvh {
         if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
             return false;
         }
-        let Some(r) = RayPrep::new(ray.origin, ray.direction) else {
+        let Some(r) = RayPrep::new(ray.origin, ray.direction, self.corners) else {
             return false;
         };
         let tree = self.tree();

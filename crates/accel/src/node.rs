@@ -9,19 +9,25 @@
 //!
 //! ## The box test and its rounding
 //! With `s = 2^e / d` and `b = (p − o) / d`, a box plane's ray distance is
-//! `t = q·s + b`. `s` is exact (a power-of-two scaling of `1/d`); `b`
-//! carries at most ~2 ulps of `|b|`; the final multiply-add at most ~1 ulp
-//! of `|t|` (and of `|q·s| ≤ |t| + |b|` without FMA). Rounding `1/d` only
-//! scales every `t` of that axis by the same (1 ± ulp) factor. So widening
-//! each slab by `B_SLACK·|b|` and accepting `tmin ≤ tmax·(1 + T_SLACK)`
-//! can only add boxes, never drop one the ray really meets. There is no
-//! minimum `t`: any box reaching `t ≥ 0` counts.
+//! `t = q·s + b`. `s` is exact (a power-of-two scaling of `1/d`). `b` is
+//! not computed per node as `(p − o)/d` but as `p·(1/d) + c` with the
+//! per-ray constants `c = −o·(1/d) ∓ slack` (`RayPrep::lo4`/`hi4`): one
+//! multiply-add on the node's critical path instead of five operations.
+//! Its rounding is absolute, at most a few ulps of `|o/d| + R`, where `R`
+//! bounds `|(p − o)/d|` over every node corner `p` (from the tree's root
+//! box); `slack = B_SLACK·(|o/d| + R)` covers it several times over, and
+//! the rounding of `q·s` (at most an ulp of `|t| + R`). The final
+//! multiply-add costs at most ~1 ulp of `|t|`, and rounding `1/d` only
+//! scales every `t` of that axis by the same (1 ± ulp) factor: accepting
+//! `tmin ≤ tmax·(1 + T_SLACK)` covers both. So the test can only add
+//! boxes, never drop one the ray really meets. There is no minimum `t`:
+//! any box reaching `t ≥ 0` counts.
 //!
 //! NaN (only from overflow with absurd coordinates) is ignored by putting
 //! the candidate first in each min/max, which keeps the test conservative.
 use crate::watertight::RayPrep;
 
-/// Slab widening, in units of |b| (≈ 16 ulps).
+/// Slab widening, in units of |o/d| + R (≈ 16 ulps; see module doc).
 pub(crate) const B_SLACK: f32 = 16.0 * f32::EPSILON;
 /// Relative slack on the far distance (≈ 16 ulps).
 pub(crate) const T_SLACK: f32 = 16.0 * f32::EPSILON;
@@ -71,7 +77,8 @@ impl Node {
         ((meta >> 5) & 7) << bit
     }
 
-    /// Per axis `(s, b − slack, b + slack)` for the box test (see module doc).
+    /// Per axis `(s, lo, hi)` for the box test, `lo ≤ b ≤ hi` (see
+    /// module doc).
     #[inline(always)]
     pub fn ray_terms(&self, r: &RayPrep) -> ([f32; 3], [f32; 3], [f32; 3]) {
         let e = self.spacing();
@@ -80,10 +87,9 @@ impl Node {
         let mut hi = [0.0; 3];
         for a in 0..3 {
             s[a] = e[a] * r.inv[a];
-            let b = (self.p[a] - r.org[a]) * r.inv[a];
-            let slack = b.abs() * B_SLACK;
-            lo[a] = b - slack;
-            hi[a] = b + slack;
+            let pd = self.p[a] * r.inv[a];
+            lo[a] = pd + r.lo4.0[a];
+            hi[a] = pd + r.hi4.0[a];
         }
         (s, lo, hi)
     }
@@ -92,8 +98,15 @@ impl Node {
     /// [`Node::child_bits`]) of children whose box meets the ray for some
     /// `0 ≤ t ≤ t_max` (plus slack).
     pub fn intersect(&self, r: &RayPrep, t_max: f32) -> u32 {
+        self.intersect_with_octant(r, t_max, r.oct).0
+    }
+
+    /// [`Node::intersect`] with the given octant in place of the ray's, and
+    /// each child's entry distance (the slab test's `t0`).
+    pub fn intersect_with_octant(&self, r: &RayPrep, t_max: f32, oct: u32) -> (u32, [f32; 8]) {
         let (s, lo, hi) = self.ray_terms(r);
         let mut mask = 0;
+        let mut near = [0.0f32; 8];
         for c in 0..8 {
             if self.meta[c] == 0 {
                 continue;
@@ -106,11 +119,12 @@ impl Node {
                 t0 = if tn > t0 { tn } else { t0 };
                 t1 = if tf < t1 { tf } else { t1 };
             }
+            near[c] = t0;
             if t0 <= t1 * (1.0 + T_SLACK) {
-                mask |= self.child_bits(c, r.oct);
+                mask |= self.child_bits(c, oct);
             }
         }
-        mask
+        (mask, near)
     }
 }
 
@@ -200,7 +214,8 @@ pub(crate) mod tests {
             } else {
                 10f32.powi(rng.i32(-3..3))
             };
-            let Some(r) = RayPrep::new(o, d) else {
+            let p = Vec3::from(n.p);
+            let Some(r) = RayPrep::new(o, d, (p, p)) else {
                 continue;
             };
             for k in 0..8 {

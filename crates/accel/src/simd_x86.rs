@@ -10,7 +10,7 @@
 use std::arch::x86_64::*;
 
 use crate::layout::TriBlock;
-use crate::node::{B_SLACK, Node, T_SLACK};
+use crate::node::{Node, T_SLACK};
 use crate::traverse::{self, Kernel, Stack, Tree};
 use crate::watertight::{LaneHit, RayPrep, edge_functions_f64};
 
@@ -25,6 +25,10 @@ impl Kernel for Avx2 {
     #[inline(always)]
     fn node(node: &Node, r: &RayPrep, t_max: f32) -> u32 {
         unsafe { node_avx2(node, r, t_max) }
+    }
+    #[inline(always)]
+    fn node_near(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
+        unsafe { node_near_avx2(node, r, t_max) }
     }
     #[inline(always)]
     fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
@@ -70,7 +74,7 @@ pub(crate) unsafe fn closest(
     t_max: f32,
     stack: &mut Stack,
 ) -> Option<(usize, LaneHit)> {
-    traverse::closest::<Avx2>(tree, r, t_max, stack)
+    traverse::closest_near_first::<Avx2>(tree, r, t_max, stack)
 }
 
 /// Occlusion through the AVX2 kernel.
@@ -92,8 +96,9 @@ unsafe fn planes(q: &[u8; 8]) -> __m256 {
     }
 }
 
-/// `Node::ray_terms` for all three axes at once: `(s, b − slack, b + slack)`
-/// in lanes 0..3 (lane 3 is junk).
+/// `Node::ray_terms` for all three axes at once: `(s, lo, hi)` in lanes
+/// 0..3 (lane 3 is junk). Fused multiply-adds: one rounding fewer than the
+/// portable path, inside the same slack.
 #[inline(always)]
 unsafe fn ray_terms_sse(n: &Node, r: &RayPrep) -> (__m128, __m128, __m128) {
     unsafe {
@@ -104,10 +109,9 @@ unsafe fn ray_terms_sse(n: &Node, r: &RayPrep) -> (__m128, __m128, __m128) {
         let e = _mm_castsi128_ps(_mm_slli_epi32::<23>(_mm_cvtepu8_epi32(e_bytes)));
         let inv = _mm_load_ps(r.inv4.0.as_ptr());
         let s = _mm_mul_ps(e, inv);
-        let b = _mm_mul_ps(_mm_sub_ps(p, _mm_load_ps(r.org4.0.as_ptr())), inv);
-        let abs_b = _mm_andnot_ps(_mm_set1_ps(-0.0), b);
-        let slack = _mm_mul_ps(abs_b, _mm_set1_ps(B_SLACK));
-        (s, _mm_sub_ps(b, slack), _mm_add_ps(b, slack))
+        let lo = _mm_fmadd_ps(p, inv, _mm_load_ps(r.lo4.0.as_ptr()));
+        let hi = _mm_fmadd_ps(p, inv, _mm_load_ps(r.hi4.0.as_ptr()));
+        (s, lo, hi)
     }
 }
 
@@ -146,6 +150,23 @@ unsafe fn node_avx2(n: &Node, r: &RayPrep, t_max: f32) -> u32 {
         slab::<0b10_10_10_10>(n, r, terms, &mut t0, &mut t1);
         let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(t0, _mm256_mul_ps(t1, _mm256_set1_ps(1.0 + T_SLACK)));
         child_bits_masked(n, r.oct, _mm256_castps_si256(hit))
+    }
+}
+
+/// `Node::intersect_with_octant(r, t_max, 0)`, all 8 children at once.
+#[inline(always)]
+unsafe fn node_near_avx2(n: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
+    unsafe {
+        let terms = ray_terms_sse(n, r);
+        let mut t0 = _mm256_setzero_ps();
+        let mut t1 = _mm256_set1_ps(t_max);
+        slab::<0b00_00_00_00>(n, r, terms, &mut t0, &mut t1);
+        slab::<0b01_01_01_01>(n, r, terms, &mut t0, &mut t1);
+        slab::<0b10_10_10_10>(n, r, terms, &mut t0, &mut t1);
+        let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(t0, _mm256_mul_ps(t1, _mm256_set1_ps(1.0 + T_SLACK)));
+        let mut near = [0.0f32; 8];
+        _mm256_storeu_ps(near.as_mut_ptr(), t0);
+        (child_bits_masked(n, 0, _mm256_castps_si256(hit)), near)
     }
 }
 

@@ -22,6 +22,10 @@ const TMAX_GROW: f32 = 1.0 + 1.0 / 65536.0;
 pub(crate) trait Kernel {
     /// Traversal hit mask of `node`'s children (see `Node::child_bits`).
     fn node(node: &Node, r: &RayPrep, t_max: f32) -> u32;
+    /// The same test with the octant taken as 0 (inner child `c` sets bit
+    /// `24 + c`), and each child's entry distance (meaningful for the hit
+    /// ones).
+    fn node_near(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]);
     /// Closest hit with 0 < t < `t_max` among the lanes in `lanes`.
     fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)>;
     /// Whether any lane in `lanes` is hit with 0 < t < `t_max`.
@@ -35,6 +39,10 @@ impl Kernel for Portable {
     #[inline(always)]
     fn node(node: &Node, r: &RayPrep, t_max: f32) -> u32 {
         node.intersect(r, t_max)
+    }
+    #[inline(always)]
+    fn node_near(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
+        node.intersect_with_octant(r, t_max, 0)
     }
     #[inline(always)]
     fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
@@ -141,8 +149,98 @@ fn walk<K: Kernel>(
     }
 }
 
+/// Stack entries a query may need on a tree `depth` wide levels deep: the
+/// nearest-first traversal pushes up to 7 children per level (the group
+/// traversal of [`occluded`] one group).
+pub(crate) fn stack_need(depth: usize) -> usize {
+    7 * depth.saturating_sub(1)
+}
+
+/// Closest hit with 0 < t < `t_max`: the triangle slot and the hit.
+///
+/// Nearest first, as CPU traversals do (Embree; Wald et al., "Embree: A
+/// Kernel Framework for Efficient CPU Ray Tracing", 2014): a node's leaf
+/// triangles are tested at once; its inner children that the ray meets
+/// are visited in order of entry distance, the others pushed with that
+/// distance, and a popped child that now lies beyond the closest hit is
+/// dropped without loading it.
+#[inline(always)]
+pub(crate) fn closest_near_first<K: Kernel>(
+    tree: Tree,
+    r: &RayPrep,
+    mut t_max: f32,
+    stack: &mut Stack,
+) -> Option<(usize, LaneHit)> {
+    let mut best = None;
+    if tree.nodes.is_empty() {
+        return best;
+    }
+    let mut index = 0u32;
+    loop {
+        let node = &tree.nodes[index as usize];
+        let (hits, near) = K::node_near(node, r, t_max * TMAX_GROW);
+        let mut slot_mask = hits & 0x00ff_ffff;
+        while slot_mask != 0 {
+            let block = slot_mask.trailing_zeros() / LANES as u32;
+            let shift = block * LANES as u32;
+            let lanes = (slot_mask >> shift) & ((1 << LANES) - 1);
+            slot_mask &= !(((1 << LANES) - 1) << shift);
+            let block = (node.slot_base / LANES as u32 + block) as usize;
+            if let Some((lane, h)) = K::closest(&tree.blocks[block], lanes, r, t_max) {
+                best = Some((block * LANES + lane, h));
+                t_max = h.t;
+            }
+        }
+        // The box test's acceptance bound for the current t_max: a child
+        // entered beyond it cannot hold a nearer hit.
+        let cull = t_max * TMAX_GROW * (1.0 + crate::node::T_SLACK);
+        let mut inner = (hits >> 24) as u8;
+        let mut kids = [(0.0f32, 0u32); 8];
+        let mut n = 0;
+        while inner != 0 {
+            let c = inner.trailing_zeros();
+            inner &= inner - 1;
+            if near[c as usize] <= cull {
+                let rank = (node.imask as u32 & ((1 << c) - 1)).count_ones();
+                kids[n] = (near[c as usize], node.child_base + rank);
+                n += 1;
+            }
+        }
+        if n > 1 {
+            // Insertion sort, nearest first (n ≤ 8); equal distances keep
+            // slot order, so the walk is the same on every run.
+            for i in 1..n {
+                let k = kids[i];
+                let mut j = i;
+                while j > 0 && kids[j - 1].0 > k.0 {
+                    kids[j] = kids[j - 1];
+                    j -= 1;
+                }
+                kids[j] = k;
+            }
+            for &(d, i) in kids[1..n].iter().rev() {
+                stack.push(pack(d.to_bits(), i));
+            }
+        }
+        if n > 0 {
+            index = kids[0].1;
+            continue;
+        }
+        loop {
+            let Some(e) = stack.pop() else { return best };
+            // Entry distances are ≥ 0, so their bits order like the floats.
+            let d = f32::from_bits((e >> 32) as u32);
+            if d <= t_max * TMAX_GROW * (1.0 + crate::node::T_SLACK) {
+                index = e as u32;
+                break;
+            }
+        }
+    }
+}
+
 /// Closest hit with 0 < t < `t_max`: the triangle slot and the hit.
 #[inline(always)]
+#[allow(dead_code)]
 pub(crate) fn closest<K: Kernel>(
     tree: Tree,
     r: &RayPrep,

@@ -27,11 +27,16 @@ pub(crate) struct Lanes4(pub [f32; 4]);
 /// Everything about a ray that its box and triangle tests reuse, computed
 /// once per query.
 pub(crate) struct RayPrep {
-    /// World-space origin; `org4`/`inv4` repeat `org`/`inv` padded to four
-    /// lanes for SIMD loads.
+    /// World-space origin; `inv4` repeats `inv` padded to four lanes for
+    /// SIMD loads.
     pub org: [f32; 3],
-    pub org4: Lanes4,
     pub inv4: Lanes4,
+    /// Per world axis, `−o·(1/d) ∓ slack`: the box test's near and far
+    /// offsets, so that `p·(1/d) + lo4` bounds `(p − o)/d` from below and
+    /// `p·(1/d) + hi4` from above for every node corner `p` (see
+    /// `node.rs`).
+    pub lo4: Lanes4,
+    pub hi4: Lanes4,
     /// The permuted axes (kx, ky, kz); kz is where |direction| is largest.
     pub k: [usize; 3],
     /// Shear constants Sx = dx/dz, Sy = dy/dz, Sz = 1/dz (permuted axes).
@@ -49,8 +54,9 @@ pub(crate) struct RayPrep {
 
 impl RayPrep {
     /// `None` for rays that can hit nothing: zero or non-finite direction,
-    /// non-finite origin.
-    pub fn new(origin: Vec3, dir: Vec3) -> Option<RayPrep> {
+    /// non-finite origin. `corners` is a box (min, max) that holds the
+    /// corner `p` of every node the ray will be tested against.
+    pub fn new(origin: Vec3, dir: Vec3, corners: (Vec3, Vec3)) -> Option<RayPrep> {
         if !origin.is_finite() || !dir.is_finite() || dir == Vec3::ZERO {
             return None;
         }
@@ -88,13 +94,22 @@ impl RayPrep {
             near[i] = 2 * i + negative as usize;
             far[i] = 2 * i + 1 - negative as usize;
         }
+        let (mut lo4, mut hi4) = ([0.0; 4], [0.0; 4]);
+        for i in 0..3 {
+            let m = origin[i] * inv[i];
+            let reach = (corners.0[i] - origin[i]).abs().max((corners.1[i] - origin[i]).abs()) * inv[i].abs();
+            let slack = (m.abs() + reach) * crate::node::B_SLACK;
+            lo4[i] = -m - slack;
+            hi4[i] = -m + slack;
+        }
         let oct = (if d[0] < 0.0 { 0 } else { 4 })
             | (if d[1] < 0.0 { 0 } else { 2 })
             | (if d[2] < 0.0 { 0 } else { 1 });
         Some(RayPrep {
             org: origin.to_array(),
-            org4: Lanes4([origin.x, origin.y, origin.z, 0.0]),
             inv4: Lanes4([inv[0], inv[1], inv[2], 0.0]),
+            lo4: Lanes4(lo4),
+            hi4: Lanes4(hi4),
             k: [kx, ky, kz],
             shear,
             inv,
