@@ -114,8 +114,8 @@ impl Node {
             let mut t0 = 0.0f32;
             let mut t1 = t_max;
             for a in 0..3 {
-                let tn = self.q[r.near[a]][c] as f32 * s[a] + lo[a];
-                let tf = self.q[r.far[a]][c] as f32 * s[a] + hi[a];
+                let tn = self.q[r.near[a] as usize][c] as f32 * s[a] + lo[a];
+                let tf = self.q[r.far[a] as usize][c] as f32 * s[a] + hi[a];
                 t0 = if tn > t0 { tn } else { t0 };
                 t1 = if tf < t1 { tf } else { t1 };
             }

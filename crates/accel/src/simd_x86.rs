@@ -129,8 +129,8 @@ unsafe fn slab<const A: i32>(
         let pick = |x: __m128| _mm256_broadcastss_ps(_mm_permute_ps::<A>(x));
         let a = A as usize & 3;
         let sa = pick(s);
-        let tn = _mm256_fmadd_ps(planes(&n.q[r.near[a]]), sa, pick(lo));
-        let tf = _mm256_fmadd_ps(planes(&n.q[r.far[a]]), sa, pick(hi));
+        let tn = _mm256_fmadd_ps(planes(&n.q[r.near[a] as usize]), sa, pick(lo));
+        let tf = _mm256_fmadd_ps(planes(&n.q[r.far[a] as usize]), sa, pick(hi));
         // Candidate first: a NaN candidate leaves the accumulator.
         *t0 = _mm256_max_ps(tn, *t0);
         *t1 = _mm256_min_ps(tf, *t1);
@@ -212,7 +212,7 @@ struct BlockHits {
 #[inline(always)]
 unsafe fn block_avx2(b: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> BlockHits {
     unsafe {
-        let [kx, ky, kz] = r.k;
+        let [kx, ky, kz] = r.k.map(usize::from);
         let (ox, oy, oz) = (
             _mm_set1_ps(r.org[kx]),
             _mm_set1_ps(r.org[ky]),

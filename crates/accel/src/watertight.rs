@@ -15,7 +15,7 @@
 //! or divide in a fixed order (no fused multiply-add), so the SIMD path in
 //! `simd_x86.rs`, which does the same steps lane by lane, gives bit-equal
 //! results.
-use glam::Vec3;
+use glam::{Vec3, Vec3A, Vec4};
 
 use crate::layout::TriBlock;
 
@@ -38,7 +38,9 @@ pub(crate) struct RayPrep {
     pub lo4: Lanes4,
     pub hi4: Lanes4,
     /// The permuted axes (kx, ky, kz); kz is where |direction| is largest.
-    pub k: [usize; 3],
+    /// (Small integer types keep the whole struct compact: it is built for
+    /// every ray.)
+    pub k: [u8; 3],
     /// Shear constants Sx = dx/dz, Sy = dy/dz, Sz = 1/dz (permuted axes).
     pub shear: [f32; 3],
     /// Per world axis, 1/direction, with zero or tiny components replaced
@@ -46,8 +48,8 @@ pub(crate) struct RayPrep {
     pub inv: [f32; 3],
     /// Per world axis, index into `Node::q` of the box plane the ray meets
     /// first (near) and last (far).
-    pub near: [usize; 3],
-    pub far: [usize; 3],
+    pub near: [u8; 3],
+    pub far: [u8; 3],
     /// CWBVH child-order octant: bit 2/1/0 set when x/y/z direction ≥ 0.
     pub oct: u32,
 }
@@ -56,6 +58,7 @@ impl RayPrep {
     /// `None` for rays that can hit nothing: zero or non-finite direction,
     /// non-finite origin. `corners` is a box (min, max) that holds the
     /// corner `p` of every node the ray will be tested against.
+    #[inline(always)]
     pub fn new(origin: Vec3, dir: Vec3, corners: (Vec3, Vec3)) -> Option<RayPrep> {
         if !origin.is_finite() || !dir.is_finite() || dir == Vec3::ZERO {
             return None;
@@ -77,40 +80,37 @@ impl RayPrep {
         }
         let shear = [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]];
 
+        // Whole vectors from here on: one divide for the three axes, and
+        // fields written as they are read (16-byte lanes).
         // A component below 2^-40 of the largest one only matters past
         // t ≈ 2^40 · (box distance); clamping it keeps 1/d finite.
-        let tiny = a.max_element() * f32::from_bits((127 - 40) << 23);
-        let mut inv = [0.0; 3];
+        let dv = Vec3A::from(dir);
+        let tiny = Vec3A::splat(a.max_element() * f32::from_bits((127 - 40) << 23));
+        let clamped = Vec3A::select(dv.abs().cmplt(tiny), tiny.copysign(dv), dv);
+        let inv_v = Vec3A::ONE / clamped;
+        let o = Vec3A::from(origin);
+        let m = o * inv_v;
+        let reach = (Vec3A::from(corners.0) - o).abs().max((Vec3A::from(corners.1) - o).abs()) * inv_v.abs();
+        let slack = (m.abs() + reach) * crate::node::B_SLACK;
+        let lanes = |v: Vec3A| Lanes4(Vec4::from((v, 0.0)).to_array());
+        let inv = inv_v.to_array();
         let mut near = [0; 3];
         let mut far = [0; 3];
         for i in 0..3 {
-            let negative = d[i].is_sign_negative();
-            let di = if d[i].abs() < tiny {
-                if negative { -tiny } else { tiny }
-            } else {
-                d[i]
-            };
-            inv[i] = 1.0 / di;
-            near[i] = 2 * i + negative as usize;
-            far[i] = 2 * i + 1 - negative as usize;
+            let negative = d[i].is_sign_negative() as u8;
+            near[i] = 2 * i as u8 + negative;
+            far[i] = 2 * i as u8 + 1 - negative;
         }
-        let (mut lo4, mut hi4) = ([0.0; 4], [0.0; 4]);
-        for i in 0..3 {
-            let m = origin[i] * inv[i];
-            let reach = (corners.0[i] - origin[i]).abs().max((corners.1[i] - origin[i]).abs()) * inv[i].abs();
-            let slack = (m.abs() + reach) * crate::node::B_SLACK;
-            lo4[i] = -m - slack;
-            hi4[i] = -m + slack;
-        }
+        let (lo4, hi4) = (lanes(-m - slack), lanes(-m + slack));
         let oct = (if d[0] < 0.0 { 0 } else { 4 })
             | (if d[1] < 0.0 { 0 } else { 2 })
             | (if d[2] < 0.0 { 0 } else { 1 });
         Some(RayPrep {
             org: origin.to_array(),
-            inv4: Lanes4([inv[0], inv[1], inv[2], 0.0]),
-            lo4: Lanes4(lo4),
-            hi4: Lanes4(hi4),
-            k: [kx, ky, kz],
+            inv4: lanes(inv_v),
+            lo4,
+            hi4,
+            k: [kx as u8, ky as u8, kz as u8],
             shear,
             inv,
             near,
@@ -152,7 +152,7 @@ pub(crate) fn intersect_lane(
     r: &RayPrep,
     t_max: f32,
 ) -> Option<LaneHit> {
-    let [kx, ky, kz] = r.k;
+    let [kx, ky, kz] = r.k.map(usize::from);
     let [sx, sy, sz] = r.shear;
     let vtx = |v: usize| {
         let az = block.v[v][kz][lane] - r.org[kz];
