@@ -36,13 +36,18 @@ impl CameraRays {
     pub fn ray(&self, i: u32, j: u32, u: f32, v: f32) -> Ray {
         let x = (2.0 * (i as f32 + u) / self.width - 1.0) * self.half_x;
         let y = (1.0 - 2.0 * (j as f32 + v) / self.height) * self.half_y;
-        let (origin, direction) = match self.projection {
-            Projection::Perspective { .. } => (Vec3::ZERO, Vec3::new(x, y, -1.0).normalize()),
-            Projection::Orthographic { .. } => (Vec3::new(x, y, 0.0), Vec3::NEG_Z),
-        };
-        Ray {
-            origin: self.world_from_camera.transform_point3(origin),
-            direction: self.world_from_camera.transform_vector3(direction).normalize(),
+        let m = &self.world_from_camera;
+        match self.projection {
+            // M·(x, y, −1) normalized once (M may scale; the result is
+            // unit length in world space either way).
+            Projection::Perspective { .. } => Ray {
+                origin: m.translation.into(),
+                direction: Vec3::from(m.matrix3.x_axis * x + m.matrix3.y_axis * y - m.matrix3.z_axis).normalize(),
+            },
+            Projection::Orthographic { .. } => Ray {
+                origin: m.transform_point3(Vec3::new(x, y, 0.0)),
+                direction: Vec3::from(-m.matrix3.z_axis).normalize(),
+            },
         }
     }
 }
