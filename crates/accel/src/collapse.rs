@@ -4,9 +4,8 @@
 //! Laine (HPG 2017, §3.1), as obvhs' converter does: for every binary node
 //! `n` and every `i` in 0..7, the SAH cost of representing `n`'s subtree
 //! as at most `i + 1` children of a wide node (a leaf of ≤ 3 triangles, a
-//! wide inner node, or a split among both binary children). Children are
-//! then put in the 8 slots so that traversal order follows the ray octant
-//! (greedy assignment, as in the paper). Three parallel passes: the
+//! wide inner node, or a split among both binary children). Three
+//! parallel passes: the
 //! programme (bottom-up), the size of every wide subtree (nodes, slots),
 //! then the nodes and slots themselves (top-down, each subtree into its
 //! own pre-sized region): each node's inner children are consecutive, and
@@ -232,41 +231,17 @@ impl Collapser<'_> {
         }
     }
 
-    /// Children of the wide node at `n`, placed in octant slots.
+    /// Children of the wide node at `n`, in the slots in the order the
+    /// programme found them. (No octant ordering as in the paper: the
+    /// closest-hit traversal sorts children by distance itself, and for
+    /// shadow rays the order made no measurable difference, while the
+    /// assignment cost ~7% of the build.)
     fn slotted_children(&self, n: usize, choices: &[[Choice; 7]]) -> [Option<usize>; 8] {
         let mut kids = Kids::default();
         self.children(n, 0, choices, &mut kids);
-        let kids = kids.as_slice();
-        // Slot s prefers the child furthest toward the direction whose sign
-        // bits are s (bit 2: −x, bit 1: −y, bit 0: −z): greedy, cheapest first.
-        let center = self.bvh2.nodes[n].aabb().center();
-        // cost[8c + s]; pairs already ruled out are +inf.
-        let mut cost = [f32::INFINITY; 64];
-        for (c, &k) in kids.iter().enumerate() {
-            let v = self.bvh2.nodes[k].aabb().center() - center;
-            for s in 0..8 {
-                let d = glam::Vec3A::new(
-                    if s & 4 != 0 { -1.0 } else { 1.0 },
-                    if s & 2 != 0 { -1.0 } else { 1.0 },
-                    if s & 1 != 0 { -1.0 } else { 1.0 },
-                );
-                // A non-finite cost (never for finite boxes) must not
-                // keep the child from being placed.
-                cost[8 * c + s] = if d.dot(v).is_finite() { d.dot(v) } else { 0.0 };
-            }
-        }
         let mut slots = [None; 8];
-        for _ in 0..kids.len() {
-            // The cheapest remaining pair (first in (child, slot) order on
-            // ties); a branch-free minimum, then its position.
-            let min = cost.iter().fold(f32::INFINITY, |m, &x| m.min(x));
-            let i = cost.iter().position(|&x| x == min).unwrap_or(0);
-            let (c, s) = (i / 8, i % 8);
-            slots[s] = Some(kids[c]);
-            cost[8 * c..8 * c + 8].fill(f32::INFINITY);
-            for row in cost.chunks_exact_mut(8) {
-                row[s] = f32::INFINITY;
-            }
+        for (slot, &k) in slots.iter_mut().zip(kids.as_slice()) {
+            *slot = Some(k);
         }
         slots
     }

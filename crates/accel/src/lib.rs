@@ -11,13 +11,14 @@
 //!   for [`BuildQuality::High`], its triangle pre-splits).
 //! - `collapse.rs` turns it, in parallel, into an 8-wide compressed BVH
 //!   (CWBVH, Ylitie et al. 2017: 80-byte nodes, 8-bit child boxes) with
-//!   the paper's SAH dynamic programme, octant-ordered children, and every
+//!   the paper's SAH dynamic programme, and every
 //!   child box quantized so that it provably contains its content
 //!   (`quantize.rs`, checked in `f64`).
 //! - The triangles are copied in BVH order, four to a block,
 //!   struct-of-arrays (`layout.rs`), with a slot-to-input-index map.
-//! - Traversal (`traverse.rs`) is the CWBVH stack traversal with our own
-//!   conservative ray–box test (`node.rs`: no fixed `t > 1e-4` cut-off,
+//! - Traversal (`traverse.rs`): nearest-first with distance culling for
+//!   closest hits, the CWBVH group traversal for occlusion, both with our
+//!   own conservative ray–box test (`node.rs`: no fixed `t > 1e-4` cut-off,
 //!   no box missed through rounding) and a stack sized from the tree's
 //!   measured depth (deep trees use a per-thread buffer; never a silent
 //!   overflow).

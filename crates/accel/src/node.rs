@@ -67,14 +67,11 @@ impl Node {
     }
 
     /// The traversal mask for one child the ray meets: an inner child sets
-    /// bit `24 + (c ^ oct)` (so the highest bit is the nearest child along
-    /// the ray's octant); a leaf sets its triangles' slot bits in the low 24.
+    /// bit `24 + c`; a leaf sets its triangles' slot bits in the low 24.
     #[inline(always)]
-    pub fn child_bits(&self, c: usize, oct: u32) -> u32 {
+    pub fn child_bits(&self, c: usize) -> u32 {
         let meta = self.meta[c] as u32;
-        let inner = (self.imask as u32 >> c) & 1;
-        let bit = (meta & 31) ^ (oct & (0u32.wrapping_sub(inner)));
-        ((meta >> 5) & 7) << bit
+        ((meta >> 5) & 7) << (meta & 31)
     }
 
     /// Per axis `(s, lo, hi)` for the box test, `lo ≤ b ≤ hi` (see
@@ -97,13 +94,9 @@ impl Node {
     /// Portable ray–box test of all children: the traversal hit mask (see
     /// [`Node::child_bits`]) of children whose box meets the ray for some
     /// `0 ≤ t ≤ t_max` (plus slack).
-    pub fn intersect(&self, r: &RayPrep, t_max: f32) -> u32 {
-        self.intersect_with_octant(r, t_max, r.oct).0
-    }
-
-    /// [`Node::intersect`] with the given octant in place of the ray's, and
-    /// each child's entry distance (the slab test's `t0`).
-    pub fn intersect_with_octant(&self, r: &RayPrep, t_max: f32, oct: u32) -> (u32, [f32; 8]) {
+    /// Also each child's entry distance (the slab test's `t0`; meaningful
+    /// for the children that are hit).
+    pub fn intersect(&self, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
         let (s, lo, hi) = self.ray_terms(r);
         let mut mask = 0;
         let mut near = [0.0f32; 8];
@@ -121,7 +114,7 @@ impl Node {
             }
             near[c] = t0;
             if t0 <= t1 * (1.0 + T_SLACK) {
-                mask |= self.child_bits(c, oct);
+                mask |= self.child_bits(c);
             }
         }
         (mask, near)
@@ -226,7 +219,7 @@ pub(crate) mod tests {
                 if clearly_hits(lo, hi, o, d, t_max) {
                     grazing += 1;
                     assert_ne!(
-                        test(&n, &r, t_max) & n.child_bits(k, r.oct),
+                        test(&n, &r, t_max) & n.child_bits(k),
                         0,
                         "{n:?} child {k} o {o} d {d} t_max {t_max}"
                     );
@@ -238,6 +231,6 @@ pub(crate) mod tests {
 
     #[test]
     fn portable_box_test_is_conservative() {
-        assert!(check_conservative(|n, r, t| n.intersect(r, t)) > 10_000);
+        assert!(check_conservative(|n, r, t| n.intersect(r, t).0) > 10_000);
     }
 }

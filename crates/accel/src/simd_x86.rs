@@ -23,12 +23,8 @@ pub(crate) struct Avx2;
 
 impl Kernel for Avx2 {
     #[inline(always)]
-    fn node(node: &Node, r: &RayPrep, t_max: f32) -> u32 {
+    fn node(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
         unsafe { node_avx2(node, r, t_max) }
-    }
-    #[inline(always)]
-    fn node_near(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
-        unsafe { node_near_avx2(node, r, t_max) }
     }
     #[inline(always)]
     fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
@@ -139,7 +135,7 @@ unsafe fn slab<const A: i32>(
 
 /// `Node::intersect`, all 8 children at once (same bounds, FMA rounding).
 #[inline(always)]
-unsafe fn node_avx2(n: &Node, r: &RayPrep, t_max: f32) -> u32 {
+unsafe fn node_avx2(n: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
     unsafe {
         let terms = ray_terms_sse(n, r);
         let mut t0 = _mm256_setzero_ps();
@@ -149,24 +145,9 @@ unsafe fn node_avx2(n: &Node, r: &RayPrep, t_max: f32) -> u32 {
         slab::<0b01_01_01_01>(n, r, terms, &mut t0, &mut t1);
         slab::<0b10_10_10_10>(n, r, terms, &mut t0, &mut t1);
         let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(t0, _mm256_mul_ps(t1, _mm256_set1_ps(1.0 + T_SLACK)));
-        child_bits_masked(n, r.oct, _mm256_castps_si256(hit))
-    }
-}
-
-/// `Node::intersect_with_octant(r, t_max, 0)`, all 8 children at once.
-#[inline(always)]
-unsafe fn node_near_avx2(n: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
-    unsafe {
-        let terms = ray_terms_sse(n, r);
-        let mut t0 = _mm256_setzero_ps();
-        let mut t1 = _mm256_set1_ps(t_max);
-        slab::<0b00_00_00_00>(n, r, terms, &mut t0, &mut t1);
-        slab::<0b01_01_01_01>(n, r, terms, &mut t0, &mut t1);
-        slab::<0b10_10_10_10>(n, r, terms, &mut t0, &mut t1);
-        let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(t0, _mm256_mul_ps(t1, _mm256_set1_ps(1.0 + T_SLACK)));
         let mut near = [0.0f32; 8];
         _mm256_storeu_ps(near.as_mut_ptr(), t0);
-        (child_bits_masked(n, 0, _mm256_castps_si256(hit)), near)
+        (child_bits_masked(n, _mm256_castps_si256(hit)), near)
     }
 }
 
@@ -174,18 +155,10 @@ unsafe fn node_near_avx2(n: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
 /// in `hit` is set, without a branch per child. (Empty children have
 /// `meta = 0` and add nothing.)
 #[inline(always)]
-unsafe fn child_bits_masked(n: &Node, oct: u32, hit: __m256i) -> u32 {
+unsafe fn child_bits_masked(n: &Node, hit: __m256i) -> u32 {
     unsafe {
         let meta = _mm256_cvtepu8_epi32(_mm_loadl_epi64(n.meta.as_ptr() as *const __m128i));
-        let lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-        let inner = _mm256_cmpeq_epi32(
-            _mm256_and_si256(_mm256_set1_epi32(n.imask as i32), lane_bit),
-            lane_bit,
-        );
-        let shift = _mm256_xor_si256(
-            _mm256_and_si256(meta, _mm256_set1_epi32(31)),
-            _mm256_and_si256(inner, _mm256_set1_epi32(oct as i32)),
-        );
+        let shift = _mm256_and_si256(meta, _mm256_set1_epi32(31));
         let count = _mm256_and_si256(_mm256_srli_epi32::<5>(meta), _mm256_set1_epi32(7));
         let bits = _mm256_and_si256(_mm256_sllv_epi32(count, shift), hit);
         let x = _mm_or_si128(
@@ -337,6 +310,6 @@ mod tests {
 
     #[target_feature(enable = "avx2,fma")]
     unsafe fn node_avx2_entry(n: &Node, r: &RayPrep, t: f32) -> u32 {
-        unsafe { node_avx2(n, r, t) }
+        unsafe { node_avx2(n, r, t).0 }
     }
 }

@@ -1,13 +1,19 @@
-//! CWBVH stack traversal (Ylitie et al. 2017, as in obvhs' `traverse!`),
-//! written against a [`Kernel`] so the same loop runs with the portable
-//! tests or, compiled with AVX2 enabled, the SIMD ones.
+//! Stack traversals of the 8-wide tree, written against a [`Kernel`] so
+//! the same loops run with the portable tests or, compiled with AVX2
+//! enabled, the SIMD ones.
 //!
-//! State: a *node group* (first child node index, and in the high byte the
-//! children still to visit, in nearest-first bit order, with the node's
-//! `imask` in the low byte) and a *triangle group* (first slot, 24 bits of
-//! slots to test). Each descent pushes at most one node group, so the stack
-//! never holds more entries than the tree has levels; the caller passes a
-//! stack at least that deep (checked: an overflow panics, never corrupts).
+//! Closest hit ([`closest_near_first`]): children in order of entry
+//! distance, one stack entry per deferred child (see its doc).
+//!
+//! Occlusion ([`occluded`]): the CWBVH group traversal (Ylitie et al.
+//! 2017, as in obvhs' `traverse!`), which suits an any-hit query. State: a
+//! *node group* (first child node index, and in the high byte the children
+//! still to visit, one bit per slot, with the node's `imask` in the low
+//! byte) and a *triangle group* (first slot, 24 bits of slots to test).
+//! Each descent pushes at most one node group.
+//!
+//! The caller passes a stack of [`stack_need`] entries for the tree's
+//! depth (checked: an overflow panics, never corrupts).
 use std::mem::MaybeUninit;
 
 use crate::layout::{LANES, TriBlock};
@@ -20,12 +26,9 @@ const TMAX_GROW: f32 = 1.0 + 1.0 / 65536.0;
 
 /// The ray–box and ray–triangle tests the traversal is built from.
 pub(crate) trait Kernel {
-    /// Traversal hit mask of `node`'s children (see `Node::child_bits`).
-    fn node(node: &Node, r: &RayPrep, t_max: f32) -> u32;
-    /// The same test with the octant taken as 0 (inner child `c` sets bit
-    /// `24 + c`), and each child's entry distance (meaningful for the hit
-    /// ones).
-    fn node_near(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]);
+    /// Traversal hit mask of `node`'s children (see `Node::child_bits`)
+    /// and each child's entry distance (meaningful for the hit ones).
+    fn node(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]);
     /// Closest hit with 0 < t < `t_max` among the lanes in `lanes`.
     fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)>;
     /// Whether any lane in `lanes` is hit with 0 < t < `t_max`.
@@ -37,12 +40,8 @@ pub(crate) struct Portable;
 
 impl Kernel for Portable {
     #[inline(always)]
-    fn node(node: &Node, r: &RayPrep, t_max: f32) -> u32 {
+    fn node(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
         node.intersect(r, t_max)
-    }
-    #[inline(always)]
-    fn node_near(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
-        node.intersect_with_octant(r, t_max, 0)
     }
     #[inline(always)]
     fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
@@ -128,11 +127,11 @@ fn walk<K: Kernel>(
             if group_mask & 0xff00_0000 != 0 {
                 stack.push(pack(group_base, group_mask));
             }
-            let slot = (bit - 24) ^ r.oct;
+            let slot = bit - 24;
             // Inner children are stored in slot order: count those before.
             let rel = (group_mask & 0xff & ((1 << slot) - 1)).count_ones();
             let node = &tree.nodes[(group_base + rel) as usize];
-            let hits = K::node(node, r, t_max * TMAX_GROW);
+            let (hits, _) = K::node(node, r, t_max * TMAX_GROW);
             group_base = node.child_base;
             group_mask = (hits & 0xff00_0000) | node.imask as u32;
             slot_base = node.slot_base;
@@ -178,7 +177,7 @@ pub(crate) fn closest_near_first<K: Kernel>(
     let mut index = 0u32;
     loop {
         let node = &tree.nodes[index as usize];
-        let (hits, near) = K::node_near(node, r, t_max * TMAX_GROW);
+        let (hits, near) = K::node(node, r, t_max * TMAX_GROW);
         let mut slot_mask = hits & 0x00ff_ffff;
         while slot_mask != 0 {
             let block = slot_mask.trailing_zeros() / LANES as u32;

@@ -50,8 +50,6 @@ pub(crate) struct RayPrep {
     /// first (near) and last (far).
     pub near: [u8; 3],
     pub far: [u8; 3],
-    /// CWBVH child-order octant: bit 2/1/0 set when x/y/z direction ≥ 0.
-    pub oct: u32,
 }
 
 impl RayPrep {
@@ -102,9 +100,6 @@ impl RayPrep {
             far[i] = 2 * i as u8 + 1 - negative;
         }
         let (lo4, hi4) = (lanes(-m - slack), lanes(-m + slack));
-        let oct = (if d[0] < 0.0 { 0 } else { 4 })
-            | (if d[1] < 0.0 { 0 } else { 2 })
-            | (if d[2] < 0.0 { 0 } else { 1 });
         Some(RayPrep {
             org: origin.to_array(),
             inv4: lanes(inv_v),
@@ -115,7 +110,6 @@ impl RayPrep {
             inv,
             near,
             far,
-            oct,
         })
     }
 }
