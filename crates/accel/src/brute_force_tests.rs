@@ -194,3 +194,41 @@ fn stack_overflow_panics() {
     bvh.force_deep_stack(1);
     check(&bvh, &tris, 800, 15);
 }
+
+/// The batched query gives, ray for ray, what the single query gives:
+/// odd and even batch lengths, invalid rays among valid ones, both
+/// kernels, and the per-thread stack path.
+#[test]
+fn batched_closest_hits_equal_single_queries() {
+    let mut rng = fastrand::Rng::with_seed(21);
+    let tris = scene(&mut rng, 4_000);
+    let mut bvh = Bvh::build(&tris);
+    for pass in 0..3 {
+        if pass == 1 {
+            bvh.force_portable_kernel();
+        }
+        if pass == 2 {
+            let depth = bvh.stats().max_depth;
+            bvh.force_deep_stack(crate::traverse::stack_need(depth));
+        }
+        for len in [0, 1, 2, 7, 64] {
+            let mut rays: Vec<Ray> = (0..len).map(|_| random_ray(&mut rng).0).collect();
+            if len > 2 {
+                rays[1].direction = Vec3::ZERO;
+                rays[2].origin.x = f32::NAN;
+            }
+            for t_max in [f32::INFINITY, 1.5, 0.0] {
+                let mut out = vec![None; len];
+                bvh.closest_hits(&rays, t_max, &mut out);
+                let hits = out.iter().filter(|h| h.is_some()).count();
+                for (ray, got) in rays.iter().zip(&out) {
+                    let want = bvh.closest_hit(ray, t_max);
+                    assert_eq!(got.map(|h| (h.triangle, h.t.to_bits(), h.u.to_bits())), want.map(|h| (h.triangle, h.t.to_bits(), h.u.to_bits())));
+                }
+                if len == 64 && t_max.is_infinite() {
+                    assert!(hits > 5, "test too weak: {hits} hits");
+                }
+            }
+        }
+    }
+}

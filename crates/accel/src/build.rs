@@ -406,6 +406,29 @@ impl Bvh {
         }
     }
 
+    /// [`Bvh::with_stack`] with two stacks.
+    #[inline(always)]
+    fn with_two_stacks<R>(&self, f: impl FnOnce(&mut Stack, &mut Stack) -> R) -> R {
+        #[cfg(test)]
+        let shallow = self.stack_need <= INLINE_STACK && !self.force_deep_stack;
+        #[cfg(not(test))]
+        let shallow = self.stack_need <= INLINE_STACK;
+        if shallow {
+            let mut a = [const { MaybeUninit::uninit() }; INLINE_STACK];
+            let mut b = [const { MaybeUninit::uninit() }; INLINE_STACK];
+            f(&mut Stack::new(&mut a), &mut Stack::new(&mut b))
+        } else {
+            DEEP_STACK.with_borrow_mut(|buf| {
+                let need = self.stack_need;
+                if buf.len() < 2 * need {
+                    buf.resize(2 * need, MaybeUninit::uninit());
+                }
+                let (a, b) = buf[..2 * need].split_at_mut(need);
+                f(&mut Stack::new(a), &mut Stack::new(b))
+            })
+        }
+    }
+
     /// The nearest hit with 0 < t < `t_max` (`t` in multiples of
     /// `ray.direction`; `t_max` may be infinite). `None` for a miss, a
     /// non-finite or zero-direction ray, or `t_max` ≤ 0 or NaN.
@@ -427,6 +450,47 @@ impl Bvh {
             u: h.u,
             v: h.v,
         })
+    }
+
+    /// [`Bvh::closest_hit`] of every ray in `rays` into `out` (same
+    /// length), the same answers, faster: the rays are traced two at a
+    /// time with their traversals interleaved.
+    pub fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
+        assert_eq!(rays.len(), out.len(), "one answer per ray");
+        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
+            out.fill(None);
+            return;
+        }
+        let hit = |found: Option<(usize, LaneHit)>| {
+            found.map(|(slot, h)| Hit { triangle: self.ids[slot], t: h.t, u: h.u, v: h.v })
+        };
+        let tree = self.tree();
+        let mut pairs = rays.chunks_exact(2).zip(out.chunks_exact_mut(2));
+        for (ray, found) in pairs.by_ref() {
+            let prep = (
+                RayPrep::new(ray[0].origin, ray[0].direction, self.corners),
+                RayPrep::new(ray[1].origin, ray[1].direction, self.corners),
+            );
+            let (Some(a), Some(b)) = prep else {
+                found[0] = self.closest_hit(&ray[0], t_max);
+                found[1] = self.closest_hit(&ray[1], t_max);
+                continue;
+            };
+            let both = self.with_two_stacks(|sa, sb| match self.kernel {
+                Kernel::Portable => [
+                    traverse::closest_near_first::<Portable>(tree, &a, t_max, sa),
+                    traverse::closest_near_first::<Portable>(tree, &b, t_max, sb),
+                ],
+                // SAFETY: Kernel::Avx2 is only chosen when the CPU has it.
+                #[cfg(target_arch = "x86_64")]
+                Kernel::Avx2 => unsafe { crate::simd_x86::closest_pair(tree, [&a, &b], t_max, sa, sb) },
+            });
+            found[0] = hit(both[0]);
+            found[1] = hit(both[1]);
+        }
+        if let (Some(ray), Some(found)) = (rays.chunks_exact(2).remainder().first(), out.chunks_exact_mut(2).into_remainder().first_mut()) {
+            *found = self.closest_hit(ray, t_max);
+        }
     }
 
     /// Whether any triangle is hit with 0 < t < `t_max` (a shadow ray:

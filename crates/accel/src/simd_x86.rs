@@ -73,6 +73,21 @@ pub(crate) unsafe fn closest(
     traverse::closest_near_first::<Avx2>(tree, r, t_max, stack)
 }
 
+/// Two closest hits, interleaved, through the AVX2 kernel.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA ([`available`]).
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn closest_pair(
+    tree: Tree,
+    r: [&RayPrep; 2],
+    t_max: f32,
+    sa: &mut Stack,
+    sb: &mut Stack,
+) -> [Option<(usize, LaneHit)>; 2] {
+    traverse::closest_near_first_pair::<Avx2>(tree, r, t_max, sa, sb)
+}
+
 /// Occlusion through the AVX2 kernel.
 ///
 /// # Safety

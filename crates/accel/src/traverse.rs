@@ -167,17 +167,65 @@ pub(crate) fn stack_need(depth: usize) -> usize {
 pub(crate) fn closest_near_first<K: Kernel>(
     tree: Tree,
     r: &RayPrep,
-    mut t_max: f32,
+    t_max: f32,
     stack: &mut Stack,
 ) -> Option<(usize, LaneHit)> {
-    let mut best = None;
-    if tree.nodes.is_empty() {
-        return best;
+    let mut walk = NearFirst::new(tree, t_max);
+    while walk.step::<K>(tree, r, stack) {}
+    walk.best
+}
+
+/// [`closest_near_first`] for two rays, their walks interleaved step by
+/// step: each step is a chain of dependent loads and tests, and two
+/// independent chains keep the core busy where one leaves it waiting.
+/// The answers are those of two separate calls.
+#[inline(always)]
+pub(crate) fn closest_near_first_pair<K: Kernel>(
+    tree: Tree,
+    r: [&RayPrep; 2],
+    t_max: f32,
+    sa: &mut Stack,
+    sb: &mut Stack,
+) -> [Option<(usize, LaneHit)>; 2] {
+    let (mut a, mut b) = (NearFirst::new(tree, t_max), NearFirst::new(tree, t_max));
+    let (mut live_a, mut live_b) = (true, true);
+    while live_a && live_b {
+        live_a = a.step::<K>(tree, r[0], sa);
+        live_b = b.step::<K>(tree, r[1], sb);
     }
-    let mut index = 0u32;
-    loop {
-        let node = &tree.nodes[index as usize];
-        let (hits, near) = K::node(node, r, t_max * TMAX_GROW);
+    while live_a {
+        live_a = a.step::<K>(tree, r[0], sa);
+    }
+    while live_b {
+        live_b = b.step::<K>(tree, r[1], sb);
+    }
+    [a.best, b.best]
+}
+
+/// The state of one nearest-first walk between node visits.
+struct NearFirst {
+    /// The node visited next.
+    index: u32,
+    t_max: f32,
+    best: Option<(usize, LaneHit)>,
+    /// False for an empty tree.
+    live: bool,
+}
+
+impl NearFirst {
+    #[inline(always)]
+    fn new(tree: Tree, t_max: f32) -> NearFirst {
+        NearFirst { index: 0, t_max, best: None, live: !tree.nodes.is_empty() }
+    }
+
+    /// Visits one node and picks the next; false once the walk is over.
+    #[inline(always)]
+    fn step<K: Kernel>(&mut self, tree: Tree, r: &RayPrep, stack: &mut Stack) -> bool {
+        if !self.live {
+            return false;
+        }
+        let node = &tree.nodes[self.index as usize];
+        let (hits, near) = K::node(node, r, self.t_max * TMAX_GROW);
         let mut slot_mask = hits & 0x00ff_ffff;
         while slot_mask != 0 {
             let block = slot_mask.trailing_zeros() / LANES as u32;
@@ -185,14 +233,14 @@ pub(crate) fn closest_near_first<K: Kernel>(
             let lanes = (slot_mask >> shift) & ((1 << LANES) - 1);
             slot_mask &= !(((1 << LANES) - 1) << shift);
             let block = (node.slot_base / LANES as u32 + block) as usize;
-            if let Some((lane, h)) = K::closest(&tree.blocks[block], lanes, r, t_max) {
-                best = Some((block * LANES + lane, h));
-                t_max = h.t;
+            if let Some((lane, h)) = K::closest(&tree.blocks[block], lanes, r, self.t_max) {
+                self.best = Some((block * LANES + lane, h));
+                self.t_max = h.t;
             }
         }
         // The box test's acceptance bound for the current t_max: a child
         // entered beyond it cannot hold a nearer hit.
-        let cull = t_max * TMAX_GROW * (1.0 + crate::node::T_SLACK);
+        let cull = self.t_max * TMAX_GROW * (1.0 + crate::node::T_SLACK);
         let mut inner = (hits >> 24) as u8;
         let mut kids = [(0.0f32, 0u32); 8];
         let mut n = 0;
@@ -222,41 +270,22 @@ pub(crate) fn closest_near_first<K: Kernel>(
             }
         }
         if n > 0 {
-            index = kids[0].1;
-            continue;
+            self.index = kids[0].1;
+            return true;
         }
         loop {
-            let Some(e) = stack.pop() else { return best };
+            let Some(e) = stack.pop() else {
+                self.live = false;
+                return false;
+            };
             // Entry distances are ≥ 0, so their bits order like the floats.
             let d = f32::from_bits((e >> 32) as u32);
-            if d <= t_max * TMAX_GROW * (1.0 + crate::node::T_SLACK) {
-                index = e as u32;
-                break;
+            if d <= cull {
+                self.index = e as u32;
+                return true;
             }
         }
     }
-}
-
-/// Closest hit with 0 < t < `t_max`: the triangle slot and the hit.
-#[inline(always)]
-#[allow(dead_code)]
-pub(crate) fn closest<K: Kernel>(
-    tree: Tree,
-    r: &RayPrep,
-    t_max: f32,
-    stack: &mut Stack,
-) -> Option<(usize, LaneHit)> {
-    let mut best = None;
-    walk::<K>(tree, r, t_max, stack, |block, lanes, t| {
-        match K::closest(&tree.blocks[block], lanes, r, t) {
-            Some((lane, h)) => {
-                best = Some((block * LANES + lane, h));
-                Some(h.t)
-            }
-            None => Some(t),
-        }
-    });
-    best
 }
 
 /// Whether anything is hit with 0 < t < `t_max`; stops at the first hit.

@@ -26,16 +26,21 @@ pub fn render(scene: &Scene, bvh: &Bvh, settings: &RenderSettings, progress: &(d
     let mut pixels = vec![[0.0f32; 4]; w * h];
     let rows_done = AtomicUsize::new(0);
     let shadow_rays = AtomicU64::new(0);
-    pixels.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+    pixels.par_chunks_mut(w).enumerate().for_each_init(RowScratch::default, |scratch, (j, row)| {
         let mut shadow = 0;
-        for (i, px) in row.iter_mut().enumerate() {
-            *px = renderer.pixel(i as u32, j as u32, &mut shadow);
-        }
+        renderer.row(j as u32, row, scratch, &mut shadow);
         shadow_rays.fetch_add(shadow, Ordering::Relaxed);
         progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
     });
     let counts = RayCounts { camera: (w * h) as u64 * settings.spp as u64, shadow: shadow_rays.into_inner() };
     (Film { width: settings.width, height: settings.height, pixels }, counts)
+}
+
+/// A row's camera rays and their hits, reused from row to row by a thread.
+#[derive(Default)]
+pub struct RowScratch {
+    rays: Vec<Ray>,
+    hits: Vec<Option<Hit>>,
 }
 
 /// Everything one pixel needs, shared read-only by all threads.
@@ -82,6 +87,38 @@ impl<'a> Renderer<'a> {
         let n = self.settings.spp.max(1) as f32;
         let c = sum / n;
         [c.x, c.y, c.z, covered as f32 / n]
+    }
+
+    /// Row `j` into `row` (one pixel per entry), the same bits as
+    /// [`Renderer::pixel`] for each: all camera rays of the row are traced
+    /// first, as a batch (the BVH interleaves them in pairs), then shaded
+    /// sample by sample in the same order.
+    pub fn row(&self, j: u32, row: &mut [[f32; 4]], scratch: &mut RowScratch, shadow_rays: &mut u64) {
+        let spp = self.settings.spp.max(1) as usize;
+        scratch.rays.clear();
+        for i in 0..row.len() as u32 {
+            pixel_samples(i, j, self.settings.spp, |u, v| scratch.rays.push(self.camera.ray(i, j, u, v)));
+        }
+        debug_assert_eq!(scratch.rays.len(), row.len() * spp);
+        scratch.hits.resize(scratch.rays.len(), None);
+        self.bvh.closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.hits);
+        let samples = scratch.rays.chunks_exact(spp).zip(scratch.hits.chunks_exact(spp));
+        for (px, (rays, hits)) in row.iter_mut().zip(samples) {
+            let mut sum = Vec3::ZERO;
+            let mut covered = 0u32;
+            for (ray, hit) in rays.iter().zip(hits) {
+                match hit {
+                    Some(hit) => {
+                        sum += self.shade(ray, hit, shadow_rays);
+                        covered += 1;
+                    }
+                    None => sum += self.settings.background,
+                }
+            }
+            let n = spp as f32;
+            let c = sum / n;
+            *px = [c.x, c.y, c.z, covered as f32 / n];
+        }
     }
 
     /// The shaded color of the nearest hit, or `None` for a miss.
