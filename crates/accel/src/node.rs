@@ -96,6 +96,7 @@ impl Node {
     /// `0 ≤ t ≤ t_max` (plus slack).
     /// Also each child's entry distance (the slab test's `t0`; meaningful
     /// for the children that are hit).
+    #[allow(clippy::needless_range_loop)] // c indexes meta, q and near alike
     pub fn intersect(&self, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
         let (s, lo, hi) = self.ray_terms(r);
         let mut mask = 0;
