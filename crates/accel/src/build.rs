@@ -385,14 +385,20 @@ impl Bvh {
         }
     }
 
+    /// Whether queries keep their stack on the call stack (else the
+    /// per-thread buffer).
+    #[inline(always)]
+    fn inline_stack_suffices(&self) -> bool {
+        #[cfg(test)]
+        return self.stack_need <= INLINE_STACK && !self.force_deep_stack;
+        #[cfg(not(test))]
+        return self.stack_need <= INLINE_STACK;
+    }
+
     /// Runs `f` with a traversal stack deep enough for this tree.
     #[inline(always)]
     fn with_stack<R>(&self, f: impl FnOnce(&mut Stack) -> R) -> R {
-        #[cfg(test)]
-        let shallow = self.stack_need <= INLINE_STACK && !self.force_deep_stack;
-        #[cfg(not(test))]
-        let shallow = self.stack_need <= INLINE_STACK;
-        if shallow {
+        if self.inline_stack_suffices() {
             let mut buf = [const { MaybeUninit::uninit() }; INLINE_STACK];
             f(&mut Stack::new(&mut buf))
         } else {
@@ -409,11 +415,7 @@ impl Bvh {
     /// [`Bvh::with_stack`] with two stacks.
     #[inline(always)]
     fn with_two_stacks<R>(&self, f: impl FnOnce(&mut Stack, &mut Stack) -> R) -> R {
-        #[cfg(test)]
-        let shallow = self.stack_need <= INLINE_STACK && !self.force_deep_stack;
-        #[cfg(not(test))]
-        let shallow = self.stack_need <= INLINE_STACK;
-        if shallow {
+        if self.inline_stack_suffices() {
             let mut a = [const { MaybeUninit::uninit() }; INLINE_STACK];
             let mut b = [const { MaybeUninit::uninit() }; INLINE_STACK];
             f(&mut Stack::new(&mut a), &mut Stack::new(&mut b))
@@ -444,12 +446,13 @@ impl Bvh {
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2 => unsafe { crate::simd_x86::closest(tree, &r, t_max, stack) },
         });
-        found.map(|(slot, h)| Hit {
-            triangle: self.ids[slot],
-            t: h.t,
-            u: h.u,
-            v: h.v,
-        })
+        self.hit_of(found)
+    }
+
+    /// A traversal's answer (slot and lane hit) as the caller's [`Hit`].
+    #[inline(always)]
+    fn hit_of(&self, found: Option<(usize, LaneHit)>) -> Option<Hit> {
+        found.map(|(slot, h)| Hit { triangle: self.ids[slot], t: h.t, u: h.u, v: h.v })
     }
 
     /// [`Bvh::closest_hit`] of every ray in `rays` into `out` (same
@@ -461,9 +464,6 @@ impl Bvh {
             out.fill(None);
             return;
         }
-        let hit = |found: Option<(usize, LaneHit)>| {
-            found.map(|(slot, h)| Hit { triangle: self.ids[slot], t: h.t, u: h.u, v: h.v })
-        };
         let tree = self.tree();
         let mut pairs = rays.chunks_exact(2).zip(out.chunks_exact_mut(2));
         for (ray, found) in pairs.by_ref() {
@@ -485,8 +485,8 @@ impl Bvh {
                 #[cfg(target_arch = "x86_64")]
                 Kernel::Avx2 => unsafe { crate::simd_x86::closest_pair(tree, [&a, &b], t_max, sa, sb) },
             });
-            found[0] = hit(both[0]);
-            found[1] = hit(both[1]);
+            found[0] = self.hit_of(both[0]);
+            found[1] = self.hit_of(both[1]);
         }
         if let (Some(ray), Some(found)) = (rays.chunks_exact(2).remainder().first(), out.chunks_exact_mut(2).into_remainder().first_mut()) {
             *found = self.closest_hit(ray, t_max);

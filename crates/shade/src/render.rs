@@ -69,30 +69,11 @@ impl<'a> Renderer<'a> {
         }
     }
 
-    /// Linear RGB and coverage of pixel (i, j), averaged over its samples;
-    /// adds the shadow rays it traced to `shadow_rays`.
-    pub fn pixel(&self, i: u32, j: u32, shadow_rays: &mut u64) -> [f32; 4] {
-        let mut sum = Vec3::ZERO;
-        let mut covered = 0u32;
-        pixel_samples(i, j, self.settings.spp, |u, v| {
-            let ray = self.camera.ray(i, j, u, v);
-            match self.trace(&ray, shadow_rays) {
-                Some(c) => {
-                    sum += c;
-                    covered += 1;
-                }
-                None => sum += self.settings.background,
-            }
-        });
-        let n = self.settings.spp.max(1) as f32;
-        let c = sum / n;
-        [c.x, c.y, c.z, covered as f32 / n]
-    }
-
-    /// Row `j` into `row` (one pixel per entry), the same bits as
-    /// [`Renderer::pixel`] for each: all camera rays of the row are traced
-    /// first, as a batch (the BVH interleaves them in pairs), then shaded
-    /// sample by sample in the same order.
+    /// Row `j` into `row` (one pixel per entry): linear RGB and coverage,
+    /// averaged over each pixel's samples; adds the shadow rays it traced
+    /// to `shadow_rays`. All camera rays of the row are traced first, as a
+    /// batch (the BVH interleaves them in pairs), then shaded sample by
+    /// sample in order.
     pub fn row(&self, j: u32, row: &mut [[f32; 4]], scratch: &mut RowScratch, shadow_rays: &mut u64) {
         let spp = self.settings.spp.max(1) as usize;
         scratch.rays.clear();
