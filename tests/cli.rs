@@ -18,7 +18,12 @@ fn scratch(test: &str) -> PathBuf {
 }
 
 fn scene(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases").join(name).join("scene.gltf").display().to_string()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/refcases")
+        .join(name)
+        .join("scene.gltf")
+        .display()
+        .to_string()
 }
 
 fn stderr(o: &Output) -> String {
@@ -26,7 +31,8 @@ fn stderr(o: &Output) -> String {
 }
 
 fn files_in(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     v.sort();
     v
 }
@@ -92,7 +98,11 @@ fn missing_scene_is_an_error_that_names_it() {
 fn a_broken_scene_leaves_no_output() {
     let dir = scratch("broken_scene");
     let broken = dir.join("broken.gltf");
-    std::fs::write(&broken, b"{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"byteLength\": 1000, \"uri\": \"gone.bin\"}]").unwrap();
+    std::fs::write(
+        &broken,
+        b"{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"byteLength\": 1000, \"uri\": \"gone.bin\"}]",
+    )
+    .unwrap();
     let out = dir.join("out.exr").display().to_string();
     let o = strahl(&["render", broken.to_str().unwrap(), "-o", &out]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
@@ -108,7 +118,18 @@ fn interrupted_render_leaves_nothing() {
     let dir = scratch("interrupted");
     let out = dir.join("big.exr");
     let mut child = Command::new(env!("CARGO_BIN_EXE_strahl"))
-        .args(["render", &scene("specular_shininess"), "--width", "4000", "--height", "3000", "--spp", "64", "--quiet", "-o"])
+        .args([
+            "render",
+            &scene("specular_shininess"),
+            "--width",
+            "4000",
+            "--height",
+            "3000",
+            "--spp",
+            "64",
+            "--quiet",
+            "-o",
+        ])
         .arg(&out)
         .spawn()
         .unwrap();
@@ -140,7 +161,8 @@ fn read_with_openexr(path: &Path) -> (String, usize, usize, Vec<(char, Vec<f32>)
     while at < bytes.len() {
         let name = bytes[at] as char;
         at += 1;
-        let plane: Vec<f32> = bytes[at..at + 4 * w * h].chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+        let plane: Vec<f32> =
+            bytes[at..at + 4 * w * h].chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
         at += 4 * w * h;
         planes.push((name, plane));
     }
@@ -153,9 +175,23 @@ fn exr_round_trip_through_openexr() {
     let full = dir.join("full.exr");
     let half = dir.join("half.exr");
     let tri = scene("spheres_flat_smooth");
-    let o = strahl(&["render", &tri, "--width", "64", "--height", "48", "--spp", "4", "-q", "-o", full.to_str().unwrap()]);
+    let o =
+        strahl(&["render", &tri, "--width", "64", "--height", "48", "--spp", "4", "-q", "-o", full.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = strahl(&["render", &tri, "--width", "64", "--height", "48", "--spp", "4", "--half", "-q", "-o", half.to_str().unwrap()]);
+    let o = strahl(&[
+        "render",
+        &tri,
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--spp",
+        "4",
+        "--half",
+        "-q",
+        "-o",
+        half.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
 
     let ours = read_image(&full).unwrap();
@@ -190,9 +226,33 @@ fn png_srgb_and_linear_transforms() {
     let dir = scratch("png");
     let tri = scene("diffuse_triangle");
     let (exr, srgb, linear) = (dir.join("a.exr"), dir.join("srgb.png"), dir.join("linear.png"));
-    let o = strahl(&["render", &tri, "--width", "80", "--height", "60", "-q", "-o", exr.to_str().unwrap(), "-o", srgb.to_str().unwrap()]);
+    let o = strahl(&[
+        "render",
+        &tri,
+        "--width",
+        "80",
+        "--height",
+        "60",
+        "-q",
+        "-o",
+        exr.to_str().unwrap(),
+        "-o",
+        srgb.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = strahl(&["render", &tri, "--width", "80", "--height", "60", "-q", "--png-transform", "linear", "-o", linear.to_str().unwrap()]);
+    let o = strahl(&[
+        "render",
+        &tri,
+        "--width",
+        "80",
+        "--height",
+        "60",
+        "-q",
+        "--png-transform",
+        "linear",
+        "-o",
+        linear.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let film = read_image(&exr).unwrap();
     let s = image::open(&srgb).unwrap().to_rgb8();
@@ -224,7 +284,21 @@ fn same_file_for_one_and_two_threads() {
     let mut bytes = vec![];
     for threads in ["1", "2"] {
         let out = dir.join(format!("t{threads}.exr"));
-        let o = strahl(&["render", &tri, "--width", "96", "--height", "72", "--spp", "4", "--threads", threads, "-q", "-o", out.to_str().unwrap()]);
+        let o = strahl(&[
+            "render",
+            &tri,
+            "--width",
+            "96",
+            "--height",
+            "72",
+            "--spp",
+            "4",
+            "--threads",
+            threads,
+            "-q",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{}", stderr(&o));
         bytes.push(std::fs::read(&out).unwrap());
     }

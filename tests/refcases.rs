@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use strahl_compare::{read_image, refcase_verdict, write_diff_png, Tolerance};
+use strahl_compare::{Tolerance, read_image, refcase_verdict, write_diff_png};
 
 fn cases_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases")
@@ -14,7 +14,8 @@ fn cases_dir() -> PathBuf {
 fn run_case(name: &str) {
     let dir = cases_dir().join(name);
     let case: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("case.json")).expect("case.json is readable")).expect("case.json is JSON");
+        serde_json::from_str(&std::fs::read_to_string(dir.join("case.json")).expect("case.json is readable"))
+            .expect("case.json is JSON");
     let render = &case["render"];
     let out_dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("refcases").join(name);
     std::fs::create_dir_all(&out_dir).unwrap();
@@ -46,7 +47,12 @@ fn run_case(name: &str) {
         if !verdict.passed {
             let diff = out_dir.join(format!("diff_{which}.png"));
             write_diff_png(&test, reference, &diff).expect("diff image is written");
-            failures.push(format!("against ref_{which}.exr: {} (actual: {}, diff: {})", verdict.failures.join("; "), out.display(), diff.display()));
+            failures.push(format!(
+                "against ref_{which}.exr: {} (actual: {}, diff: {})",
+                verdict.failures.join("; "),
+                out.display(),
+                diff.display()
+            ));
         }
     }
     assert!(failures.is_empty(), "{name}:\n{}", failures.join("\n"));

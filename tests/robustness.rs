@@ -19,7 +19,8 @@ fn case_path(entry: &serde_json::Value) -> PathBuf {
         Some(name) => dir.join(name),
         None => {
             let hex = entry["file_hex"].as_str().unwrap();
-            let bytes: Vec<u8> = (0..hex.len()).step_by(2).map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap()).collect();
+            let bytes: Vec<u8> =
+                (0..hex.len()).step_by(2).map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap()).collect();
             dir.join(std::ffi::OsString::from_vec(bytes))
         }
     }
@@ -60,7 +61,8 @@ fn every_bad_input_gets_its_expected_outcome() {
             fail("panicked".into());
             continue;
         }
-        let leftovers: Vec<_> = std::fs::read_dir(&out_dir).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n != "out.exr").collect();
+        let leftovers: Vec<_> =
+            std::fs::read_dir(&out_dir).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n != "out.exr").collect();
         if !leftovers.is_empty() {
             fail(format!("left temporary files {leftovers:?}"));
         }

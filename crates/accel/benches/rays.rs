@@ -26,10 +26,7 @@ const WIDTH: usize = 1920;
 const HEIGHT: usize = 1080;
 
 fn runs() -> usize {
-    std::env::var("BENCH_RUNS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(5)
+    std::env::var("BENCH_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(5)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -51,10 +48,7 @@ fn time(runs: usize, mut f: impl FnMut()) -> f64 {
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
 }
 
 struct Scene {
@@ -96,29 +90,17 @@ fn heightfield() -> Scene {
 fn load_gltf(path: &Path) -> Vec<[Vec3; 3]> {
     let (doc, buffers, _) = gltf::import(path).expect("load glTF");
     let mut out = Vec::new();
-    fn walk(
-        node: gltf::Node,
-        parent: glam::Mat4,
-        buffers: &[gltf::buffer::Data],
-        out: &mut Vec<[Vec3; 3]>,
-    ) {
+    fn walk(node: gltf::Node, parent: glam::Mat4, buffers: &[gltf::buffer::Data], out: &mut Vec<[Vec3; 3]>) {
         let m = parent * glam::Mat4::from_cols_array_2d(&node.transform().matrix());
         if let Some(mesh) = node.mesh() {
             for prim in mesh.primitives() {
                 let r = prim.reader(|b| Some(&buffers[b.index()]));
-                let pos: Vec<Vec3> = r
-                    .read_positions()
-                    .unwrap()
-                    .map(|p| m.transform_point3(Vec3::from(p)))
-                    .collect();
+                let pos: Vec<Vec3> = r.read_positions().unwrap().map(|p| m.transform_point3(Vec3::from(p))).collect();
                 let idx: Vec<u32> = match r.read_indices() {
                     Some(i) => i.into_u32().collect(),
                     None => (0..pos.len() as u32).collect(),
                 };
-                out.extend(
-                    idx.chunks_exact(3)
-                        .map(|t| [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]]),
-                );
+                out.extend(idx.chunks_exact(3).map(|t| [pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]]));
             }
         }
         for c in node.children() {
@@ -134,8 +116,8 @@ fn load_gltf(path: &Path) -> Vec<[Vec3; 3]> {
 }
 
 fn dragon() -> Option<Scene> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/assets/large/stanford-dragon/dragon_vrip.glb");
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/large/stanford-dragon/dragon_vrip.glb");
     if !path.exists() {
         eprintln!("(skipping the dragon: {} not found)", path.display());
         return None;
@@ -171,10 +153,7 @@ fn camera_rays(s: &Scene) -> Vec<Ray> {
         for x in 0..WIDTH {
             let sx = ((x as f32 + 0.5) / WIDTH as f32 * 2.0 - 1.0) * tan * aspect;
             let sy = (1.0 - (y as f32 + 0.5) / HEIGHT as f32 * 2.0) * tan;
-            rays.push(Ray {
-                origin: s.eye,
-                direction: (fwd + right * sx + up * sy).normalize(),
-            });
+            rays.push(Ray { origin: s.eye, direction: (fwd + right * sx + up * sy).normalize() });
         }
     }
     rays
@@ -193,10 +172,7 @@ fn shadow_rays(s: &Scene, bvh: &Bvh, primary: &[Ray]) -> Vec<Ray> {
                 n = -n;
             }
             let origin = offset_ray_origin(p, n);
-            Some(Ray {
-                origin,
-                direction: s.light - origin,
-            })
+            Some(Ray { origin, direction: s.light - origin })
         })
         .collect()
 }
@@ -214,10 +190,7 @@ fn cpu_seconds() -> f64 {
 fn dump(dir: &Path, s: &Scene, primary: &[Ray], shadow: &[Ray]) {
     std::fs::create_dir_all(dir).unwrap();
     let tag = s.name.split(' ').next().unwrap();
-    let f32s = |v: &mut Vec<u8>, xs: &[f32]| {
-        xs.iter()
-            .for_each(|x| v.extend_from_slice(&x.to_le_bytes()))
-    };
+    let f32s = |v: &mut Vec<u8>, xs: &[f32]| xs.iter().for_each(|x| v.extend_from_slice(&x.to_le_bytes()));
     let mut tri = Vec::new();
     for t in &s.triangles {
         for p in t {
@@ -238,10 +211,7 @@ fn dump(dir: &Path, s: &Scene, primary: &[Ray], shadow: &[Ray]) {
 /// One implementation under test.
 enum Accel {
     Strahl(Bvh),
-    Obvhs {
-        cw: obvhs::cwbvh::CwBvh,
-        ordered: Vec<Triangle>,
-    },
+    Obvhs { cw: obvhs::cwbvh::CwBvh, ordered: Vec<Triangle> },
 }
 
 fn oray(r: &Ray, t_max: f32) -> ORay {
@@ -254,27 +224,21 @@ impl Accel {
             Accel::Strahl(b) => b.closest_hit(r, f32::INFINITY).is_some(),
             Accel::Obvhs { cw, ordered } => {
                 let mut hit = RayHit::none();
-                cw.ray_traverse(oray(r, f32::INFINITY), &mut hit, |ray, id| {
-                    ordered[id].intersect(ray)
-                })
+                cw.ray_traverse(oray(r, f32::INFINITY), &mut hit, |ray, id| ordered[id].intersect(ray))
             }
         }
     }
     fn blocked(&self, r: &Ray) -> bool {
         match self {
             Accel::Strahl(b) => b.occluded(r, 1.0),
-            Accel::Obvhs { cw, ordered } => {
-                !cw.ray_traverse_miss(oray(r, 1.0), |ray, id| ordered[id].intersect(ray))
-            }
+            Accel::Obvhs { cw, ordered } => !cw.ray_traverse_miss(oray(r, 1.0), |ray, id| ordered[id].intersect(ray)),
         }
     }
     fn bytes(&self) -> usize {
         match self {
             Accel::Strahl(b) => b.memory_bytes(),
             Accel::Obvhs { cw, ordered } => {
-                cw.nodes.len() * 80
-                    + cw.primitive_indices.len() * 4
-                    + ordered.len() * size_of::<Triangle>()
+                cw.nodes.len() * 80 + cw.primitive_indices.len() * 4 + ordered.len() * size_of::<Triangle>()
             }
         }
     }
@@ -291,11 +255,7 @@ struct Row {
 }
 
 fn obvhs_build(tris: &[Triangle]) -> obvhs::cwbvh::CwBvh {
-    build_cwbvh_from_tris(
-        tris,
-        BvhBuildParams::medium_build(),
-        &mut Default::default(),
-    )
+    build_cwbvh_from_tris(tris, BvhBuildParams::medium_build(), &mut Default::default())
 }
 
 /// Builds every implementation, then times them; also returns the
@@ -307,9 +267,8 @@ fn bench_scene(s: &Scene, runs: usize) -> (Vec<Row>, [usize; 2]) {
     let builds = runs.min(3);
 
     for quality in BuildQuality::ALL {
-        let build = pools
-            .each_ref()
-            .map(|p| p.install(|| time(builds, || drop(Bvh::build_with(&s.triangles, quality)))));
+        let build =
+            pools.each_ref().map(|p| p.install(|| time(builds, || drop(Bvh::build_with(&s.triangles, quality)))));
         let bvh = pools[1].install(|| Bvh::build_with(&s.triangles, quality));
         if quality == BuildQuality::Balanced {
             eprintln!("  {quality:?}: {:?}", bvh.stats());
@@ -323,25 +282,12 @@ fn bench_scene(s: &Scene, runs: usize) -> (Vec<Row>, [usize; 2]) {
             cpu: vec![],
         });
     }
-    let tris: Vec<Triangle> = s
-        .triangles
-        .iter()
-        .map(|t| Triangle {
-            v0: t[0].into(),
-            v1: t[1].into(),
-            v2: t[2].into(),
-        })
-        .collect();
-    let build = pools
-        .each_ref()
-        .map(|p| p.install(|| time(builds, || drop(obvhs_build(&tris)))));
+    let tris: Vec<Triangle> =
+        s.triangles.iter().map(|t| Triangle { v0: t[0].into(), v1: t[1].into(), v2: t[2].into() }).collect();
+    let build = pools.each_ref().map(|p| p.install(|| time(builds, || drop(obvhs_build(&tris)))));
     let cw = pools[1].install(|| obvhs_build(&tris));
     // Triangles in BVH order, as obvhs' examples do.
-    let ordered: Vec<Triangle> = cw
-        .primitive_indices
-        .iter()
-        .map(|&i| tris[i as usize])
-        .collect();
+    let ordered: Vec<Triangle> = cw.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
     rows.push(Row {
         what: "obvhs medium_build".into(),
         accel: Accel::Obvhs { cw, ordered },
@@ -350,9 +296,7 @@ fn bench_scene(s: &Scene, runs: usize) -> (Vec<Row>, [usize; 2]) {
         cpu: vec![],
     });
 
-    let Accel::Strahl(reference) = &rows[1].accel else {
-        unreachable!()
-    };
+    let Accel::Strahl(reference) = &rows[1].accel else { unreachable!() };
     let shadow = pools[1].install(|| shadow_rays(s, reference, &primary));
     if let Ok(dir) = std::env::var("BENCH_DUMP") {
         dump(Path::new(&dir), s, &primary, &shadow);
@@ -387,17 +331,7 @@ fn bench_scene(s: &Scene, runs: usize) -> (Vec<Row>, [usize; 2]) {
                     let (w0, c0) = (Instant::now(), cpu_seconds());
                     let n = p.install(|| {
                         rays.par_chunks(1024)
-                            .map(|c| {
-                                c.iter()
-                                    .filter(|r| {
-                                        if k == 0 {
-                                            accel.hit(r)
-                                        } else {
-                                            accel.blocked(r)
-                                        }
-                                    })
-                                    .count()
-                            })
+                            .map(|c| c.iter().filter(|r| if k == 0 { accel.hit(r) } else { accel.blocked(r) }).count())
                             .sum::<usize>()
                     });
                     std::hint::black_box(n);
@@ -421,9 +355,7 @@ fn main() {
     scenes.extend(dragon());
     println!(
         "strahl-accel rays benchmark: {WIDTH}x{HEIGHT} primary + 1 shadow ray per hit, medians of {runs} runs ({} CPUs)",
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
+        std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
     );
     for s in &scenes {
         eprintln!("{}:", s.name);
@@ -433,48 +365,18 @@ fn main() {
             let n = [np, ns][k] as f64;
             n / median(r.wall.iter().map(|w| w[k][t]).collect()) / 1e6
         };
-        let mix = |r: &Row, t: usize| {
-            (np + ns) as f64 / median(r.wall.iter().map(|w| w[0][t] + w[1][t]).collect()) / 1e6
-        };
-        let mix_cpu =
-            |r: &Row| (np + ns) as f64 / median(r.cpu.iter().map(|c| c[0] + c[1]).collect()) / 1e6;
+        let mix =
+            |r: &Row, t: usize| (np + ns) as f64 / median(r.wall.iter().map(|w| w[0][t] + w[1][t]).collect()) / 1e6;
+        let mix_cpu = |r: &Row| (np + ns) as f64 / median(r.cpu.iter().map(|c| c[0] + c[1]).collect()) / 1e6;
         let base = rows.last().unwrap();
+        println!("\n{} ({} triangles; {np} primary, {ns} shadow rays)", s.name, s.triangles.len());
         println!(
-            "\n{} ({} triangles; {np} primary, {ns} shadow rays)",
-            s.name,
-            s.triangles.len()
+            "{:<20} {:>8} {:>8} | {:>7} {:>7} | {:>7} {:>7} | {:>7} {:>7} {:>7} | {:>6} | {:>9} {:>9}",
+            "", "build", "build", "prim", "prim", "shadow", "shadow", "mix", "mix", "mix", "", "mix 1t", "mix 1t cpu"
         );
         println!(
             "{:<20} {:>8} {:>8} | {:>7} {:>7} | {:>7} {:>7} | {:>7} {:>7} {:>7} | {:>6} | {:>9} {:>9}",
-            "",
-            "build",
-            "build",
-            "prim",
-            "prim",
-            "shadow",
-            "shadow",
-            "mix",
-            "mix",
-            "mix",
-            "",
-            "mix 1t",
-            "mix 1t cpu"
-        );
-        println!(
-            "{:<20} {:>8} {:>8} | {:>7} {:>7} | {:>7} {:>7} | {:>7} {:>7} {:>7} | {:>6} | {:>9} {:>9}",
-            "",
-            "1t s",
-            "2t s",
-            "1t",
-            "2t",
-            "1t",
-            "2t",
-            "1t",
-            "2t",
-            "1t cpu",
-            "B/tri",
-            "/ obvhs",
-            "/ obvhs"
+            "", "1t s", "2t s", "1t", "2t", "1t", "2t", "1t", "2t", "1t cpu", "B/tri", "/ obvhs", "/ obvhs"
         );
         for r in &rows {
             println!(
@@ -494,8 +396,6 @@ fn main() {
                 mix_cpu(r) / mix_cpu(base),
             );
         }
-        println!(
-            "(Mrays/s; median of {runs} interleaved runs; \"cpu\" = rays per process CPU second on 1 thread)"
-        );
+        println!("(Mrays/s; median of {runs} interleaved runs; \"cpu\" = rays per process CPU second on 1 thread)");
     }
 }

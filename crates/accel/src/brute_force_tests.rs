@@ -23,12 +23,7 @@ fn scan(tris: &[[Vec3; 3]], ray: &Ray, t_max: f32) -> Option<Hit> {
         b.set(0, t);
         if let Some(h) = intersect_lane(&b, 0, &r, t_best) {
             t_best = h.t;
-            best = Some(Hit {
-                triangle: i as u32,
-                t: h.t,
-                u: h.u,
-                v: h.v,
-            });
+            best = Some(Hit { triangle: i as u32, t: h.t, u: h.u, v: h.v });
         }
     }
     best
@@ -58,11 +53,7 @@ pub(crate) fn scene(rng: &mut fastrand::Rng, n: usize) -> Vec<[Vec3; 3]> {
     for i in 0..g {
         for j in 0..g {
             let p = |a: usize, b: usize| {
-                Vec3::new(
-                    a as f32 * 0.5 - 3.0,
-                    b as f32 * 0.5 - 3.0,
-                    ((a * 7 + b * 3) % 5) as f32 * 0.1,
-                )
+                Vec3::new(a as f32 * 0.5 - 3.0, b as f32 * 0.5 - 3.0, ((a * 7 + b * 3) % 5) as f32 * 0.1)
             };
             tris.push([p(i, j), p(i + 1, j), p(i + 1, j + 1)]);
             tris.push([p(i, j), p(i + 1, j + 1), p(i, j + 1)]);
@@ -70,11 +61,7 @@ pub(crate) fn scene(rng: &mut fastrand::Rng, n: usize) -> Vec<[Vec3; 3]> {
     }
     for k in 0..20 {
         let z = k as f32 * 0.25 - 2.5;
-        tris.push([
-            Vec3::new(-1.0, -1.0, z),
-            Vec3::new(1.0, -1.0, z),
-            Vec3::new(1.0, 1.0, z),
-        ]);
+        tris.push([Vec3::new(-1.0, -1.0, z), Vec3::new(1.0, -1.0, z), Vec3::new(1.0, 1.0, z)]);
     }
     let p = Vec3::new(1.0, 2.0, 3.0);
     tris.push([p, p, p]);
@@ -118,17 +105,9 @@ fn check(bvh: &Bvh, tris: &[[Vec3; 3]], rays: usize, seed: u64) -> usize {
             (None, None) => {}
             (Some(g), Some(w)) => {
                 hits += 1;
-                assert_eq!(
-                    g.t.to_bits(),
-                    w.t.to_bits(),
-                    "{ray:?} {t_max}: {g:?} vs {w:?}"
-                );
+                assert_eq!(g.t.to_bits(), w.t.to_bits(), "{ray:?} {t_max}: {g:?} vs {w:?}");
                 if g.triangle != w.triangle {
-                    assert_eq!(
-                        t_of(tris, g.triangle, &ray),
-                        Some(w.t),
-                        "{ray:?}: {g:?} vs {w:?}"
-                    );
+                    assert_eq!(t_of(tris, g.triangle, &ray), Some(w.t), "{ray:?}: {g:?} vs {w:?}");
                 } else {
                     assert_eq!((g.u, g.v), (w.u, w.v));
                 }
@@ -159,9 +138,7 @@ fn bvh_equals_scan_for_every_preset_and_kernel() {
 fn small_counts() {
     let mut rng = fastrand::Rng::with_seed(4);
     for n in 1..40 {
-        let tris: Vec<_> = (0..n)
-            .map(|_| [v3(&mut rng, 8.0), v3(&mut rng, 8.0), v3(&mut rng, 8.0)])
-            .collect();
+        let tris: Vec<_> = (0..n).map(|_| [v3(&mut rng, 8.0), v3(&mut rng, 8.0), v3(&mut rng, 8.0)]).collect();
         for quality in BuildQuality::ALL {
             check(&Bvh::build_with(&tris, quality), &tris, 200, n as u64);
         }
@@ -223,7 +200,10 @@ fn batched_closest_hits_equal_single_queries() {
                 let hits = out.iter().filter(|h| h.is_some()).count();
                 for (ray, got) in rays.iter().zip(&out) {
                     let want = bvh.closest_hit(ray, t_max);
-                    assert_eq!(got.map(|h| (h.triangle, h.t.to_bits(), h.u.to_bits())), want.map(|h| (h.triangle, h.t.to_bits(), h.u.to_bits())));
+                    assert_eq!(
+                        got.map(|h| (h.triangle, h.t.to_bits(), h.u.to_bits())),
+                        want.map(|h| (h.triangle, h.t.to_bits(), h.u.to_bits()))
+                    );
                 }
                 if len == 64 && t_max.is_infinite() {
                     assert!(hits > 5, "test too weak: {hits} hits");

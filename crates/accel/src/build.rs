@@ -48,11 +48,7 @@ pub enum BuildQuality {
 
 impl BuildQuality {
     /// All presets, for tests and benchmarks.
-    pub const ALL: [BuildQuality; 3] = [
-        BuildQuality::Fast,
-        BuildQuality::Balanced,
-        BuildQuality::High,
-    ];
+    pub const ALL: [BuildQuality; 3] = [BuildQuality::Fast, BuildQuality::Balanced, BuildQuality::High];
 
     fn params(self) -> Params {
         match self {
@@ -224,10 +220,8 @@ impl Bvh {
     pub fn build_with(triangles: &[[Vec3; 3]], quality: BuildQuality) -> Bvh {
         assert!(triangles.len() < u32::MAX as usize, "too many triangles");
         let params = quality.params();
-        let valid: Vec<u32> = (0..triangles.len() as u32)
-            .into_par_iter()
-            .filter(|&i| is_valid(&triangles[i as usize]))
-            .collect();
+        let valid: Vec<u32> =
+            (0..triangles.len() as u32).into_par_iter().filter(|&i| is_valid(&triangles[i as usize])).collect();
         let mut bvh = Bvh {
             nodes: Vec::new(),
             blocks: Vec::new(),
@@ -248,10 +242,7 @@ impl Bvh {
 
         // One box per triangle, or several per large triangle when
         // pre-splitting; `owner[box]` is the box's index into `valid`.
-        let mut boxes: Vec<Aabb> = valid
-            .par_iter()
-            .map(|&i| tri_aabb(&triangles[i as usize]))
-            .collect();
+        let mut boxes: Vec<Aabb> = valid.par_iter().map(|&i| tri_aabb(&triangles[i as usize])).collect();
         let mut owner: Vec<u32> = (0..valid.len() as u32).collect();
         if params.pre_split {
             let tris: Vec<Triangle> = valid
@@ -379,10 +370,7 @@ impl Bvh {
     }
 
     fn tree(&self) -> Tree<'_> {
-        Tree {
-            nodes: &self.nodes,
-            blocks: &self.blocks,
-        }
+        Tree { nodes: &self.nodes, blocks: &self.blocks }
     }
 
     /// Whether queries keep their stack on the call stack (else the
@@ -488,7 +476,9 @@ impl Bvh {
             found[0] = self.hit_of(both[0]);
             found[1] = self.hit_of(both[1]);
         }
-        if let (Some(ray), Some(found)) = (rays.chunks_exact(2).remainder().first(), out.chunks_exact_mut(2).into_remainder().first_mut()) {
+        if let (Some(ray), Some(found)) =
+            (rays.chunks_exact(2).remainder().first(), out.chunks_exact_mut(2).into_remainder().first_mut())
+        {
             *found = self.closest_hit(ray, t_max);
         }
     }
@@ -524,12 +514,7 @@ mod tests {
     fn collapses_a_chain_deeper_than_the_stack() {
         let n = 100_000u32;
         let mut nodes = vec![Bvh2Node::default(); 2 * n as usize - 1];
-        let leaf = |k: u32| {
-            Aabb::new(
-                Vec3A::new(k as f32, 0.0, 0.0),
-                Vec3A::new(k as f32 + 0.5, 1.0, 1.0),
-            )
-        };
+        let leaf = |k: u32| Aabb::new(Vec3A::new(k as f32, 0.0, 0.0), Vec3A::new(k as f32 + 0.5, 1.0, 1.0));
         // Inner node j at 2j has children 2j+1 (leaf j) and 2j+2.
         let last = 2 * (n as usize - 1);
         nodes[last] = Bvh2Node::new(leaf(n - 1), 1, n - 1);
@@ -538,19 +523,10 @@ mod tests {
             let b = leaf(j as u32).union(nodes[2 * j + 2].aabb());
             nodes[2 * j] = Bvh2Node::new(b, 0, 2 * j as u32 + 1);
         }
-        let bvh2 = Bvh2 {
-            nodes,
-            primitive_indices: (0..n).collect(),
-            ..Default::default()
-        };
+        let bvh2 = Bvh2 { nodes, primitive_indices: (0..n).collect(), ..Default::default() };
         assert_eq!(bvh2_depth(&bvh2), n as usize);
         let wide = collapse(&bvh2);
-        let mut prims: Vec<u32> = wide
-            .slots
-            .iter()
-            .copied()
-            .filter(|&p| p != u32::MAX)
-            .collect();
+        let mut prims: Vec<u32> = wide.slots.iter().copied().filter(|&p| p != u32::MAX).collect();
         prims.sort_unstable();
         assert_eq!(prims, (0..n).collect::<Vec<_>>());
     }

@@ -137,15 +137,9 @@ impl Collapser<'_> {
         }
         let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
         let ((cl, nl), (cr, nr)) = if self.fork(level) {
-            rayon::join(
-                || self.cost(l, level + 1, choices),
-                || self.cost(r, level + 1, choices),
-            )
+            rayon::join(|| self.cost(l, level + 1, choices), || self.cost(r, level + 1, choices))
         } else {
-            (
-                self.cost(l, level + 1, choices),
-                self.cost(r, level + 1, choices),
-            )
+            (self.cost(l, level + 1, choices), self.cost(r, level + 1, choices))
         };
         let count = nl + nr;
 
@@ -160,22 +154,10 @@ impl Collapser<'_> {
                 split = (c, k as u8, 6 - k as u8);
             }
         }
-        let leaf = if count <= MAX_LEAF {
-            count as f32 * area * PRIM_COST
-        } else {
-            f32::INFINITY
-        };
+        let leaf = if count <= MAX_LEAF { count as f32 * area * PRIM_COST } else { f32::INFINITY };
         let inner = split.0 + area;
         cost[0] = leaf.min(inner);
-        choice[0] = Choice::new(
-            if leaf < inner {
-                Kind::Leaf
-            } else {
-                Kind::Inner
-            },
-            split.1,
-            split.2,
-        );
+        choice[0] = Choice::new(if leaf < inner { Kind::Leaf } else { Kind::Inner }, split.1, split.2);
         // Budget i ≥ 1 (up to i + 1 slots): as with fewer, or split.
         for i in 1..7 {
             cost[i] = cost[i - 1];
@@ -202,10 +184,7 @@ impl Collapser<'_> {
             return;
         }
         let c = choices[n][budget];
-        for (child, b) in [
-            (node.first_index as usize, c.left()),
-            (node.first_index as usize + 1, c.right()),
-        ] {
+        for (child, b) in [(node.first_index as usize, c.left()), (node.first_index as usize + 1, c.right())] {
             if choices[child][b].kind() == Kind::Split {
                 self.children(child, b, choices, out);
             } else {
@@ -247,13 +226,7 @@ impl Collapser<'_> {
     }
 
     /// Wide nodes and triangle slots in the subtree of the wide node at `n`.
-    fn measure(
-        &self,
-        n: usize,
-        level: u32,
-        choices: &[[Choice; 7]],
-        sizes: &Disjoint<(u32, u32)>,
-    ) -> (u32, u32) {
+    fn measure(&self, n: usize, level: u32, choices: &[[Choice; 7]], sizes: &Disjoint<(u32, u32)>) -> (u32, u32) {
         let mut kids = Kids::default();
         self.children(n, 0, choices, &mut kids);
         let mut own = 0;
@@ -273,17 +246,11 @@ impl Collapser<'_> {
         // One wide level is about three binary ones.
         if self.fork(3 * level) {
             use rayon::prelude::*;
-            let sub: Vec<(u32, u32)> = inner
-                .as_slice()
-                .par_iter()
-                .map(|&k| self.measure(k, level + 1, choices, sizes))
-                .collect();
+            let sub: Vec<(u32, u32)> =
+                inner.as_slice().par_iter().map(|&k| self.measure(k, level + 1, choices, sizes)).collect();
             sub.into_iter().for_each(&mut add);
         } else {
-            inner
-                .as_slice()
-                .iter()
-                .for_each(|&k| add(self.measure(k, level + 1, choices, sizes)));
+            inner.as_slice().iter().for_each(|&k| add(self.measure(k, level + 1, choices, sizes)));
         }
         // SAFETY: only the call for wide node n writes index n.
         unsafe { sizes.write(n, (nodes, slots)) };
@@ -307,11 +274,7 @@ impl Collapser<'_> {
         sizes: &[(u32, u32)],
     ) {
         let kids = self.slotted_children(n, choices);
-        let mut node = Node {
-            child_base: desc_base,
-            slot_base,
-            ..Default::default()
-        };
+        let mut node = Node { child_base: desc_base, slot_base, ..Default::default() };
         let mut child_boxes = [Aabb::empty(); 8];
         let mut inner = Kids::default();
         let mut offset = 0u32;
@@ -350,10 +313,9 @@ impl Collapser<'_> {
             next_desc += nodes - 1;
             next_slot += nslots;
         }
-        let run =
-            |(k, child, d, db, sl, sb): (usize, &mut Node, &mut [Node], u32, &mut [u32], u32)| {
-                self.emit(k, level + 1, child, d, db, sl, sb, choices, sizes)
-            };
+        let run = |(k, child, d, db, sl, sb): (usize, &mut Node, &mut [Node], u32, &mut [u32], u32)| {
+            self.emit(k, level + 1, child, d, db, sl, sb, choices, sizes)
+        };
         if self.fork(3 * level) {
             use rayon::prelude::*;
             jobs.into_par_iter().for_each(run);
@@ -392,8 +354,5 @@ fn run(c: Collapser) -> Option<Wide> {
     let mut out_slots = vec![u32::MAX; slots as usize];
     let (root, desc) = out_nodes.split_first_mut().expect("at least the root");
     c.emit(0, 0, root, desc, 1, &mut out_slots, 0, &choices, &sizes);
-    Some(Wide {
-        nodes: out_nodes,
-        slots: out_slots,
-    })
+    Some(Wide { nodes: out_nodes, slots: out_slots })
 }

@@ -153,10 +153,7 @@ pub(crate) mod tests {
     pub(crate) fn exact_box(n: &Node, c: usize) -> (DVec3, DVec3) {
         let e = n.spacing();
         let f = |a: usize, i: usize| n.p[a] as f64 + n.q[2 * a + i][c] as f64 * e[a] as f64;
-        (
-            DVec3::new(f(0, 0), f(1, 0), f(2, 0)),
-            DVec3::new(f(0, 1), f(1, 1), f(2, 1)),
-        )
+        (DVec3::new(f(0, 0), f(1, 0), f(2, 0)), DVec3::new(f(0, 1), f(1, 1), f(2, 1)))
     }
 
     /// Whether the ray meets the box for some 0 ≤ t ≤ t_max by a clear
@@ -198,16 +195,10 @@ pub(crate) mod tests {
             }));
             let size = (hi - lo).max_element().max(1e-3);
             let o = (target
-                + DVec3::new(rng.f64() - 0.5, rng.f64() - 0.5, rng.f64() - 0.5)
-                    * size
-                    * 20f64.powi(rng.i32(0..3)))
+                + DVec3::new(rng.f64() - 0.5, rng.f64() - 0.5, rng.f64() - 0.5) * size * 20f64.powi(rng.i32(0..3)))
             .as_vec3();
             let d = ((target - o.as_dvec3()) * 10f64.powi(rng.i32(-3..3))).as_vec3();
-            let t_max = if rng.bool() {
-                f32::INFINITY
-            } else {
-                10f32.powi(rng.i32(-3..3))
-            };
+            let t_max = if rng.bool() { f32::INFINITY } else { 10f32.powi(rng.i32(-3..3)) };
             let p = Vec3::from(n.p);
             let Some(r) = RayPrep::new(o, d, (p, p)) else {
                 continue;
@@ -219,11 +210,7 @@ pub(crate) mod tests {
                 let (lo, hi) = exact_box(&n, k);
                 if clearly_hits(lo, hi, o, d, t_max) {
                     grazing += 1;
-                    assert_ne!(
-                        test(&n, &r, t_max) & n.child_bits(k),
-                        0,
-                        "{n:?} child {k} o {o} d {d} t_max {t_max}"
-                    );
+                    assert_ne!(test(&n, &r, t_max) & n.child_bits(k), 0, "{n:?} child {k} o {o} d {d} t_max {t_max}");
                 }
             }
         }

@@ -39,11 +39,7 @@ pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
         let bits = p.to_bits() as i32;
         f32::from_bits(if p < 0.0 { bits - of_i } else { bits + of_i } as u32)
     };
-    Vec3::new(
-        offset_axis(p.x, n.x),
-        offset_axis(p.y, n.y),
-        offset_axis(p.z, n.z),
-    )
+    Vec3::new(offset_axis(p.x, n.x), offset_axis(p.y, n.y), offset_axis(p.z, n.z))
 }
 
 #[cfg(test)]
@@ -52,11 +48,7 @@ mod tests {
 
     #[test]
     fn moves_toward_normal_side() {
-        for p in [
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(-3.0, 100.0, 0.01),
-            Vec3::new(1e6, -1e6, 5.0),
-        ] {
+        for p in [Vec3::new(0.0, 0.0, 0.0), Vec3::new(-3.0, 100.0, 0.01), Vec3::new(1e6, -1e6, 5.0)] {
             for n in [Vec3::X, -Vec3::Y, Vec3::new(1.0, 2.0, -3.0)] {
                 let q = offset_ray_origin(p, n * 7.0);
                 assert!((q - p).dot(n) > 0.0, "{p} {n} -> {q}");

@@ -36,11 +36,7 @@ impl Grid {
         let reaches = |k: i32| p + 255.0 * pow2(k) >= max + max.abs() * MARGIN;
         // Start from the exponent of ext / 255 (within one of the answer).
         let ext = (max - p) / 255.0;
-        let mut k = if ext > 0.0 {
-            ((ext.to_bits() >> 52) as i32 - 1023).clamp(-126, 127)
-        } else {
-            -126
-        };
+        let mut k = if ext > 0.0 { ((ext.to_bits() >> 52) as i32 - 1023).clamp(-126, 127) } else { -126 };
         while k > -126 && reaches(k - 1) {
             k -= 1;
         }
@@ -48,14 +44,7 @@ impl Grid {
             k += 1;
         }
         assert!(k <= 127, "node box too large to quantize: {p} .. {max}");
-        (
-            Grid {
-                p,
-                spacing: pow2(k),
-                inv: pow2(-k),
-            },
-            (k + 127) as u8,
-        )
+        (Grid { p, spacing: pow2(k), inv: pow2(-k) }, (k + 127) as u8)
     }
 
     fn plane(&self, q: u32) -> f64 {
@@ -120,11 +109,7 @@ impl Grid {
             q[c] = ((target - self.p) * self.inv).clamp(0.0, 255.0) as i32;
             ok &= q[c] == 0 || self.p + q[c] as f64 * self.spacing <= target;
         }
-        if ok {
-            q.map(|q| q as u8)
-        } else {
-            xs.map(|x| self.floor(x))
-        }
+        if ok { q.map(|q| q as u8) } else { xs.map(|x| self.floor(x)) }
     }
 
     /// [`Grid::ceil`] of 8 values, as [`Grid::floor8`].
@@ -140,11 +125,7 @@ impl Grid {
             q[c] = if x <= self.p { 0 } else { (t + up as i32).max(1) };
             ok &= x <= self.p || q[c] == 255 || self.p + q[c] as f64 * self.spacing >= target;
         }
-        if ok {
-            q.map(|q| q as u8)
-        } else {
-            xs.map(|x| self.ceil(x))
-        }
+        if ok { q.map(|q| q as u8) } else { xs.map(|x| self.ceil(x)) }
     }
 }
 
@@ -178,8 +159,7 @@ mod tests {
             let (grid, e) = Grid::new(v[0], v[3]);
             assert_eq!(2f64.powi(e as i32 - 127), grid.spacing);
             assert!(
-                e == 1
-                    || grid.p + 127.5 * grid.spacing < v[3] as f64 + (v[3] as f64).abs() * MARGIN,
+                e == 1 || grid.p + 127.5 * grid.spacing < v[3] as f64 + (v[3] as f64).abs() * MARGIN,
                 "spacing not minimal"
             );
             let lo = grid.floor(v[1]);

@@ -43,14 +43,7 @@ impl Kernel for Avx2 {
                     lane = l;
                 }
             }
-            Some((
-                lane,
-                LaneHit {
-                    t: h.t[lane],
-                    u: h.v[lane] / h.det[lane],
-                    v: h.w[lane] / h.det[lane],
-                },
-            ))
+            Some((lane, LaneHit { t: h.t[lane], u: h.v[lane] / h.det[lane], v: h.w[lane] / h.det[lane] }))
         }
     }
     #[inline(always)]
@@ -64,12 +57,7 @@ impl Kernel for Avx2 {
 /// # Safety
 /// The CPU must support AVX2 and FMA ([`available`]).
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn closest(
-    tree: Tree,
-    r: &RayPrep,
-    t_max: f32,
-    stack: &mut Stack,
-) -> Option<(usize, LaneHit)> {
+pub(crate) unsafe fn closest(tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> Option<(usize, LaneHit)> {
     traverse::closest_near_first::<Avx2>(tree, r, t_max, stack)
 }
 
@@ -100,11 +88,7 @@ pub(crate) unsafe fn occluded(tree: Tree, r: &RayPrep, t_max: f32, stack: &mut S
 /// 8 quantized planes as floats.
 #[inline(always)]
 unsafe fn planes(q: &[u8; 8]) -> __m256 {
-    unsafe {
-        _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(
-            q.as_ptr() as *const __m128i
-        )))
-    }
+    unsafe { _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(q.as_ptr() as *const __m128i))) }
 }
 
 /// `Node::ray_terms` for all three axes at once: `(s, lo, hi)` in lanes
@@ -128,13 +112,7 @@ unsafe fn ray_terms_sse(n: &Node, r: &RayPrep) -> (__m128, __m128, __m128) {
 
 /// One axis of the 8-child slab test: updates the `t0`/`t1` accumulators.
 #[inline(always)]
-unsafe fn slab<const A: i32>(
-    n: &Node,
-    r: &RayPrep,
-    terms: (__m128, __m128, __m128),
-    t0: &mut __m256,
-    t1: &mut __m256,
-) {
+unsafe fn slab<const A: i32>(n: &Node, r: &RayPrep, terms: (__m128, __m128, __m128), t0: &mut __m256, t1: &mut __m256) {
     unsafe {
         let (s, lo, hi) = terms;
         let pick = |x: __m128| _mm256_broadcastss_ps(_mm_permute_ps::<A>(x));
@@ -176,10 +154,7 @@ unsafe fn child_bits_masked(n: &Node, hit: __m256i) -> u32 {
         let shift = _mm256_and_si256(meta, _mm256_set1_epi32(31));
         let count = _mm256_and_si256(_mm256_srli_epi32::<5>(meta), _mm256_set1_epi32(7));
         let bits = _mm256_and_si256(_mm256_sllv_epi32(count, shift), hit);
-        let x = _mm_or_si128(
-            _mm256_castsi256_si128(bits),
-            _mm256_extracti128_si256::<1>(bits),
-        );
+        let x = _mm_or_si128(_mm256_castsi256_si128(bits), _mm256_extracti128_si256::<1>(bits));
         let x = _mm_or_si128(x, _mm_shuffle_epi32::<0b01_00_11_10>(x));
         let x = _mm_or_si128(x, _mm_shuffle_epi32::<0b10_11_00_01>(x));
         _mm_cvtsi128_si32(x) as u32
@@ -201,26 +176,12 @@ struct BlockHits {
 unsafe fn block_avx2(b: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> BlockHits {
     unsafe {
         let [kx, ky, kz] = r.k.map(usize::from);
-        let (ox, oy, oz) = (
-            _mm_set1_ps(r.org[kx]),
-            _mm_set1_ps(r.org[ky]),
-            _mm_set1_ps(r.org[kz]),
-        );
-        let (sx, sy, sz) = (
-            _mm_set1_ps(r.shear[0]),
-            _mm_set1_ps(r.shear[1]),
-            _mm_set1_ps(r.shear[2]),
-        );
+        let (ox, oy, oz) = (_mm_set1_ps(r.org[kx]), _mm_set1_ps(r.org[ky]), _mm_set1_ps(r.org[kz]));
+        let (sx, sy, sz) = (_mm_set1_ps(r.shear[0]), _mm_set1_ps(r.shear[1]), _mm_set1_ps(r.shear[2]));
         let vtx = |v: usize| {
             let az = _mm_sub_ps(_mm_load_ps(b.v[v][kz].as_ptr()), oz);
-            let ax = _mm_sub_ps(
-                _mm_sub_ps(_mm_load_ps(b.v[v][kx].as_ptr()), ox),
-                _mm_mul_ps(sx, az),
-            );
-            let ay = _mm_sub_ps(
-                _mm_sub_ps(_mm_load_ps(b.v[v][ky].as_ptr()), oy),
-                _mm_mul_ps(sy, az),
-            );
+            let ax = _mm_sub_ps(_mm_sub_ps(_mm_load_ps(b.v[v][kx].as_ptr()), ox), _mm_mul_ps(sx, az));
+            let ay = _mm_sub_ps(_mm_sub_ps(_mm_load_ps(b.v[v][ky].as_ptr()), oy), _mm_mul_ps(sy, az));
             (ax, ay, az)
         };
         let (ax, ay, az) = vtx(0);
@@ -232,10 +193,7 @@ unsafe fn block_avx2(b: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Block
         let mut w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
 
         let zero = _mm_setzero_ps();
-        let on_edge = _mm_or_ps(
-            _mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)),
-            _mm_cmpeq_ps(w, zero),
-        );
+        let on_edge = _mm_or_ps(_mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)), _mm_cmpeq_ps(w, zero));
         let redo = _mm_movemask_ps(on_edge) as u32 & lanes;
         if redo != 0 {
             let mut uvw = [[0f32; 4]; 3];
@@ -251,14 +209,8 @@ unsafe fn block_avx2(b: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Block
             while bits != 0 {
                 let l = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let e = edge_functions_f64(
-                    lane(ax, l),
-                    lane(ay, l),
-                    lane(bx, l),
-                    lane(by, l),
-                    lane(cx, l),
-                    lane(cy, l),
-                );
+                let e =
+                    edge_functions_f64(lane(ax, l), lane(ay, l), lane(bx, l), lane(by, l), lane(cx, l), lane(cy, l));
                 for i in 0..3 {
                     uvw[i][l] = e[i];
                 }
@@ -268,31 +220,16 @@ unsafe fn block_avx2(b: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Block
             w = _mm_loadu_ps(uvw[2].as_ptr());
         }
 
-        let neg = _mm_or_ps(
-            _mm_or_ps(_mm_cmplt_ps(u, zero), _mm_cmplt_ps(v, zero)),
-            _mm_cmplt_ps(w, zero),
-        );
-        let pos = _mm_or_ps(
-            _mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_cmpgt_ps(v, zero)),
-            _mm_cmpgt_ps(w, zero),
-        );
+        let neg = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(u, zero), _mm_cmplt_ps(v, zero)), _mm_cmplt_ps(w, zero));
+        let pos = _mm_or_ps(_mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_cmpgt_ps(v, zero)), _mm_cmpgt_ps(w, zero));
         let inside = (!_mm_movemask_ps(_mm_and_ps(neg, pos)) as u32) & lanes;
-        let mut out = BlockHits {
-            mask: 0,
-            t: [0.0; 4],
-            v: [0.0; 4],
-            w: [0.0; 4],
-            det: [0.0; 4],
-        };
+        let mut out = BlockHits { mask: 0, t: [0.0; 4], v: [0.0; 4], w: [0.0; 4], det: [0.0; 4] };
         if inside == 0 {
             return out;
         }
         let det = _mm_add_ps(_mm_add_ps(u, v), w);
         let t_scaled = _mm_add_ps(
-            _mm_add_ps(
-                _mm_mul_ps(u, _mm_mul_ps(sz, az)),
-                _mm_mul_ps(v, _mm_mul_ps(sz, bz)),
-            ),
+            _mm_add_ps(_mm_mul_ps(u, _mm_mul_ps(sz, az)), _mm_mul_ps(v, _mm_mul_ps(sz, bz))),
             _mm_mul_ps(w, _mm_mul_ps(sz, cz)),
         );
         // det = 0 gives t = ±inf or NaN, which the range test rejects.
@@ -318,8 +255,7 @@ mod tests {
         if !available() {
             return;
         }
-        let n =
-            crate::node::tests::check_conservative(|n, r, t| unsafe { node_avx2_entry(n, r, t) });
+        let n = crate::node::tests::check_conservative(|n, r, t| unsafe { node_avx2_entry(n, r, t) });
         assert!(n > 10_000);
     }
 

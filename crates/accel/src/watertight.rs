@@ -127,25 +127,14 @@ pub(crate) struct LaneHit {
 /// redo when one is exactly zero. Shared by the scalar and SIMD paths.
 #[inline]
 pub(crate) fn edge_functions_f64(ax: f32, ay: f32, bx: f32, by: f32, cx: f32, cy: f32) -> [f32; 3] {
-    let (ax, ay, bx, by, cx, cy) = (
-        ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64,
-    );
-    [
-        (cx * by - cy * bx) as f32,
-        (ax * cy - ay * cx) as f32,
-        (bx * ay - by * ax) as f32,
-    ]
+    let (ax, ay, bx, by, cx, cy) = (ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64);
+    [(cx * by - cy * bx) as f32, (ax * cy - ay * cx) as f32, (bx * ay - by * ax) as f32]
 }
 
 /// Tests lane `lane` of `block` against the ray; `Some` for a hit with
 /// 0 < t < `t_max`. Degenerate (padding) lanes never hit.
 #[inline]
-pub(crate) fn intersect_lane(
-    block: &TriBlock,
-    lane: usize,
-    r: &RayPrep,
-    t_max: f32,
-) -> Option<LaneHit> {
+pub(crate) fn intersect_lane(block: &TriBlock, lane: usize, r: &RayPrep, t_max: f32) -> Option<LaneHit> {
     let [kx, ky, kz] = r.k.map(usize::from);
     let [sx, sy, sz] = r.shear;
     let vtx = |v: usize| {
@@ -176,22 +165,13 @@ pub(crate) fn intersect_lane(
     if !(t > 0.0 && t < t_max) {
         return None;
     }
-    Some(LaneHit {
-        t,
-        u: v / det,
-        v: w / det,
-    })
+    Some(LaneHit { t, u: v / det, v: w / det })
 }
 
 /// The closest hit among the lanes set in `lanes` (bit i = lane i), with
 /// 0 < t < `t_max`; ties go to the lowest lane.
 #[inline]
-pub(crate) fn closest_in_block(
-    block: &TriBlock,
-    lanes: u32,
-    r: &RayPrep,
-    t_max: f32,
-) -> Option<(usize, LaneHit)> {
+pub(crate) fn closest_in_block(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
     let mut best: Option<(usize, LaneHit)> = None;
     let mut t_best = t_max;
     for lane in 0..4 {

@@ -93,11 +93,7 @@ fn matches_double_precision_reference() {
         for _ in 0..4000 {
             let origin = v3(&mut rng, 40.0);
             let direction = (v3(&mut rng, 20.0) - origin) * 10f32.powf(rng.f32() * 4.0 - 2.0);
-            let t_max = if rng.bool() {
-                f32::INFINITY
-            } else {
-                rng.f32() * 3.0 / direction.length().max(1e-3) * 20.0
-            };
+            let t_max = if rng.bool() { f32::INFINITY } else { rng.f32() * 3.0 / direction.length().max(1e-3) * 20.0 };
             let ray = Ray { origin, direction };
             let refs: Vec<Ref> = tris.iter().map(|t| reference(t, &ray, t_max)).collect();
             let nearest_clear = refs
@@ -130,13 +126,8 @@ fn matches_double_precision_reference() {
                             panic!("{quality:?} {ray:?}: hit {h:?} is a clear miss in f64")
                         }
                     };
-                    let tol = 1e-4 * t_ref.abs()
-                        + 1e-4 * (origin.length() as f64 / direction.length() as f64);
-                    assert!(
-                        (h.t as f64 - t_ref).abs() <= tol,
-                        "{quality:?} {ray:?}: t {} vs {t_ref}",
-                        h.t
-                    );
+                    let tol = 1e-4 * t_ref.abs() + 1e-4 * (origin.length() as f64 / direction.length() as f64);
+                    assert!((h.t as f64 - t_ref).abs() <= tol, "{quality:?} {ray:?}: t {} vs {t_ref}", h.t);
                     assert!(
                         h.t as f64 <= nearest_clear + tol,
                         "{quality:?} {ray:?}: {h:?} beyond clear hit {nearest_clear}"
@@ -145,27 +136,16 @@ fn matches_double_precision_reference() {
                     let [a, b, c] = tris[h.triangle as usize].map(|v| v.as_dvec3());
                     let p = a * (1.0 - h.u - h.v) as f64 + b * h.u as f64 + c * h.v as f64;
                     let q = origin.as_dvec3() + direction.as_dvec3() * h.t as f64;
-                    let scale = (a.abs().max(b.abs()).max(c.abs())).max_element()
-                        + (b - a).length()
-                        + (c - a).length();
-                    assert!(
-                        (p - q).length() <= 1e-3 * scale,
-                        "{quality:?}: barycentrics {h:?} give {p}, ray {q}"
-                    );
+                    let scale = (a.abs().max(b.abs()).max(c.abs())).max_element() + (b - a).length() + (c - a).length();
+                    assert!((p - q).length() <= 1e-3 * scale, "{quality:?}: barycentrics {h:?} give {p}, ray {q}");
                 }
             }
             let occ = bvh.occluded(&ray, t_max);
             if nearest_clear.is_finite() {
-                assert!(
-                    occ,
-                    "{quality:?} {ray:?} {t_max}: not occluded despite clear hit"
-                );
+                assert!(occ, "{quality:?} {ray:?} {t_max}: not occluded despite clear hit");
             }
             if nearest_any.is_infinite() {
-                assert!(
-                    !occ,
-                    "{quality:?} {ray:?} {t_max}: occluded with nothing in range"
-                );
+                assert!(!occ, "{quality:?} {ray:?} {t_max}: occluded with nothing in range");
             }
         }
         eprintln!("{quality:?}: {rays} rays, {hits} hits, {unclear} too close to call");

@@ -6,10 +6,7 @@ use glam::Vec3;
 use strahl_accel::{BuildQuality, Bvh, Hit, Ray};
 
 fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
-    Ray {
-        origin: Vec3::from(o),
-        direction: Vec3::from(d),
-    }
+    Ray { origin: Vec3::from(o), direction: Vec3::from(d) }
 }
 
 #[test]
@@ -25,39 +22,15 @@ fn empty_bvh_misses_everything() {
 
 #[test]
 fn degenerate_and_non_finite_triangles_are_ignored() {
-    let good = [
-        Vec3::new(-1.0, -1.0, 5.0),
-        Vec3::new(1.0, -1.0, 5.0),
-        Vec3::new(0.0, 1.0, 5.0),
-    ];
+    let good = [Vec3::new(-1.0, -1.0, 5.0), Vec3::new(1.0, -1.0, 5.0), Vec3::new(0.0, 1.0, 5.0)];
     let z = 2.0;
     let bad = vec![
-        [Vec3::new(0.0, 0.0, z); 3], // a point
-        [
-            Vec3::new(-1.0, 0.0, z),
-            Vec3::new(0.0, 0.0, z),
-            Vec3::new(1.0, 0.0, z),
-        ], // collinear
-        [
-            Vec3::new(-1.0, -1.0, z),
-            Vec3::new(1.0, 1.0, z),
-            Vec3::new(-1.0, -1.0, z),
-        ], // repeated vertex
-        [
-            Vec3::new(f32::NAN, 0.0, z),
-            Vec3::new(1.0, -1.0, z),
-            Vec3::new(0.0, 1.0, z),
-        ], // NaN
-        [
-            Vec3::new(-1.0, -1.0, z),
-            Vec3::new(f32::INFINITY, -1.0, z),
-            Vec3::new(0.0, 1.0, z),
-        ],
-        [
-            Vec3::new(-1.0, -1.0, z),
-            Vec3::new(1.0, -1.0, f32::NEG_INFINITY),
-            Vec3::new(0.0, 1.0, z),
-        ],
+        [Vec3::new(0.0, 0.0, z); 3],                                                    // a point
+        [Vec3::new(-1.0, 0.0, z), Vec3::new(0.0, 0.0, z), Vec3::new(1.0, 0.0, z)],      // collinear
+        [Vec3::new(-1.0, -1.0, z), Vec3::new(1.0, 1.0, z), Vec3::new(-1.0, -1.0, z)],   // repeated vertex
+        [Vec3::new(f32::NAN, 0.0, z), Vec3::new(1.0, -1.0, z), Vec3::new(0.0, 1.0, z)], // NaN
+        [Vec3::new(-1.0, -1.0, z), Vec3::new(f32::INFINITY, -1.0, z), Vec3::new(0.0, 1.0, z)],
+        [Vec3::new(-1.0, -1.0, z), Vec3::new(1.0, -1.0, f32::NEG_INFINITY), Vec3::new(0.0, 1.0, z)],
         [Vec3::splat(f32::NAN); 3],
     ];
     for quality in BuildQuality::ALL {
@@ -65,10 +38,7 @@ fn degenerate_and_non_finite_triangles_are_ignored() {
         let bvh = Bvh::build_with(&bad, quality);
         assert_eq!(bvh.stats().triangles, 0);
         for d in [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [0.3, 0.1, 1.0]] {
-            assert_eq!(
-                bvh.closest_hit(&ray([0.0, 0.0, 0.0], d), f32::INFINITY),
-                None
-            );
+            assert_eq!(bvh.closest_hit(&ray([0.0, 0.0, 0.0], d), f32::INFINITY), None);
         }
         // Mixed: the good one (index 7) is found behind the bad ones, ids kept.
         let mut tris = bad.clone();
@@ -76,9 +46,7 @@ fn degenerate_and_non_finite_triangles_are_ignored() {
         tris.extend(bad.iter().copied());
         let bvh = Bvh::build_with(&tris, quality);
         assert_eq!(bvh.stats().triangles, 1);
-        let h = bvh
-            .closest_hit(&ray([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), f32::INFINITY)
-            .unwrap();
+        let h = bvh.closest_hit(&ray([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), f32::INFINITY).unwrap();
         assert_eq!(h.triangle, 7);
         assert!((h.t - 5.0).abs() < 1e-6);
         // p = (1-u-v) v0 + u v1 + v v2 = (0,0,5)
@@ -91,11 +59,7 @@ fn degenerate_and_non_finite_triangles_are_ignored() {
 
 #[test]
 fn odd_rays_and_ranges() {
-    let tri = [
-        Vec3::new(-1.0, -1.0, 5.0),
-        Vec3::new(1.0, -1.0, 5.0),
-        Vec3::new(0.0, 1.0, 5.0),
-    ];
+    let tri = [Vec3::new(-1.0, -1.0, 5.0), Vec3::new(1.0, -1.0, 5.0), Vec3::new(0.0, 1.0, 5.0)];
     let bvh = Bvh::build(&[tri]);
     let up = [0.0, 0.0, 1.0];
     // Zero, NaN or infinite direction / origin, and empty or NaN ranges miss.
@@ -115,17 +79,13 @@ fn odd_rays_and_ranges() {
     // t is in multiples of the direction, whatever its length; tiny t works
     // (no minimum distance cut-off).
     for scale in [1e-6f32, 1e-3, 1.0, 1e3, 1e6] {
-        let h: Hit = bvh
-            .closest_hit(&ray([0.0; 3], [0.0, 0.0, scale]), f32::INFINITY)
-            .unwrap();
+        let h: Hit = bvh.closest_hit(&ray([0.0; 3], [0.0, 0.0, scale]), f32::INFINITY).unwrap();
         assert!((h.t * scale - 5.0).abs() < 5e-6, "{scale} {h:?}");
         assert!(bvh.occluded(&ray([0.0; 3], [0.0, 0.0, scale]), 5.0001 / scale));
         assert!(!bvh.occluded(&ray([0.0; 3], [0.0, 0.0, scale]), 4.9999 / scale));
     }
     // A hit at t = 1e-6 of a long direction.
-    let h = bvh
-        .closest_hit(&ray([0.0, 0.0, 4.99], [0.0, 0.0, 1e4]), 1.0)
-        .unwrap();
+    let h = bvh.closest_hit(&ray([0.0, 0.0, 4.99], [0.0, 0.0, 1e4]), 1.0).unwrap();
     assert!((h.t - 1e-6).abs() < 1e-9, "{h:?}");
 }
 
@@ -143,11 +103,7 @@ fn deep_trees_still_find_everything() {
     for _ in 0..n {
         let s = x * 0.002;
         let c = Vec3::splat(x);
-        tris.push([
-            c + Vec3::new(0.0, -s, 0.0),
-            c + Vec3::new(s, s, 0.0),
-            c + Vec3::new(-s, s, 0.0),
-        ]);
+        tris.push([c + Vec3::new(0.0, -s, 0.0), c + Vec3::new(s, s, 0.0), c + Vec3::new(-s, s, 0.0)]);
         x *= 0.99;
     }
     for quality in BuildQuality::ALL {
@@ -156,11 +112,7 @@ fn deep_trees_still_find_everything() {
         for (i, t) in tris.iter().enumerate() {
             let c = (t[0] + t[1] + t[2]) / 3.0;
             let h = bvh.closest_hit(&ray([c.x, c.y, c.z - 1e-4], [0.0, 0.0, 1.0]), f32::INFINITY);
-            assert_eq!(
-                h.map(|h| h.triangle),
-                Some(i as u32),
-                "{quality:?} triangle {i}"
-            );
+            assert_eq!(h.map(|h| h.triangle), Some(i as u32), "{quality:?} triangle {i}");
             assert!(bvh.occluded(&ray([c.x, c.y, c.z + 1e-4], [0.0, 0.0, -1.0]), 2.0));
         }
     }

@@ -39,15 +39,8 @@ fn shoot(
         if normal.dot(light - p) < 0.0 {
             normal = -normal;
         }
-        let origin = if offset {
-            offset_ray_origin(p, normal)
-        } else {
-            p
-        };
-        let ray = Ray {
-            origin,
-            direction: light - origin,
-        };
+        let origin = if offset { offset_ray_origin(p, normal) } else { p };
+        let ray = Ray { origin, direction: light - origin };
         if let Some(h) = bvh.closest_hit(&ray, 1.0) {
             own += (h.triangle as usize == i) as usize;
         }
@@ -69,9 +62,7 @@ fn convex_sphere_far_from_origin() {
     assert!(own_raw > 0, "expected self-hits without offset");
 
     let (n, own, _, _) = shoot(&bvh, &tris, light, 200_000, true, 2);
-    eprintln!(
-        "sphere: {n} shadow rays, own-triangle hits: {own} with offset, {own_raw} of 50000 without"
-    );
+    eprintln!("sphere: {n} shadow rays, own-triangle hits: {own} with offset, {own_raw} of 50000 without");
     assert_eq!(own, 0);
 
     // Convex: from the lit side nothing can block the light; from the dark
@@ -82,10 +73,7 @@ fn convex_sphere_far_from_origin() {
         let (p, n_out) = sample(&tris, i, &mut rng);
         let lit = n_out.dot(light - p) > 0.0;
         let origin = offset_ray_origin(p, if lit { n_out } else { -n_out });
-        let ray = Ray {
-            origin,
-            direction: light - origin,
-        };
+        let ray = Ray { origin, direction: light - origin };
         assert_eq!(bvh.occluded(&ray, 1.0), !lit, "{p} lit {lit}");
         if !lit {
             assert_ne!(bvh.closest_hit(&ray, 1.0).unwrap().triangle as usize, i);
@@ -102,9 +90,7 @@ fn wavy_surface_near_origin() {
     let light = Vec3::new(1.0, 0.5, 0.5);
     let (_, own_raw, _, _) = shoot(&bvh, &tris, light, 50_000, false, 4);
     let (n, own, blocked, _) = shoot(&bvh, &tris, light, 200_000, true, 5);
-    eprintln!(
-        "wavy: {n} shadow rays, own-triangle hits {own} (without offset {own_raw} of 50000), occluded {blocked}"
-    );
+    eprintln!("wavy: {n} shadow rays, own-triangle hits {own} (without offset {own_raw} of 50000), occluded {blocked}");
     assert!(own_raw > 0);
     assert_eq!(own, 0);
     assert!(blocked > 1000, "the waves should shadow each other");
@@ -137,17 +123,9 @@ fn thin_shell_is_not_skipped() {
             continue;
         }
         let origin = offset_ray_origin(p, n);
-        let ray = Ray {
-            origin,
-            direction: light - origin,
-        };
-        let h = bvh
-            .closest_hit(&ray, 1.0)
-            .unwrap_or_else(|| panic!("shell skipped from {p} (gap {gap})"));
-        assert!(
-            h.triangle as usize >= inner.len(),
-            "hit the inner sphere from {p}"
-        );
+        let ray = Ray { origin, direction: light - origin };
+        let h = bvh.closest_hit(&ray, 1.0).unwrap_or_else(|| panic!("shell skipped from {p} (gap {gap})"));
+        assert!(h.triangle as usize >= inner.len(), "hit the inner sphere from {p}");
         tested += 1;
     }
     eprintln!("thin shell: gap {gap:.2e} at |p| ≈ {p_max}, {tested} rays all blocked by the shell");

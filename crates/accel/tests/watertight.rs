@@ -38,11 +38,7 @@ fn rays_at_edges_and_vertices_never_slip_through() {
     let cw = obvhs::cwbvh::builder::build_cwbvh_from_tris(
         &tris
             .iter()
-            .map(|t| obvhs::triangle::Triangle {
-                v0: t[0].into(),
-                v1: t[1].into(),
-                v2: t[2].into(),
-            })
+            .map(|t| obvhs::triangle::Triangle { v0: t[0].into(), v1: t[1].into(), v2: t[2].into() })
             .collect::<Vec<_>>(),
         obvhs::BvhBuildParams::medium_build(),
         &mut Default::default(),
@@ -52,22 +48,14 @@ fn rays_at_edges_and_vertices_never_slip_through() {
         .iter()
         .map(|&i| {
             let t = tris[i as usize];
-            obvhs::triangle::Triangle {
-                v0: t[0].into(),
-                v1: t[1].into(),
-                v2: t[2].into(),
-            }
+            obvhs::triangle::Triangle { v0: t[0].into(), v1: t[1].into(), v2: t[2].into() }
         })
         .collect();
     let mut mt_leaks = 0usize;
 
     for (k, &target) in targets.iter().enumerate() {
         // Inside: from the center half the time, else a random interior point.
-        let inside = if k % 2 == 0 {
-            center
-        } else {
-            center + unit3(&mut rng) * radius * 0.9 * rng.f32()
-        };
+        let inside = if k % 2 == 0 { center } else { center + unit3(&mut rng) * radius * 0.9 * rng.f32() };
         // Outside: 1.5 to 6 radii away, seeing the target at least at a
         // small angle (a target rounded a hair outside the edge could
         // otherwise be grazed past legitimately).
@@ -91,17 +79,13 @@ fn rays_at_edges_and_vertices_never_slip_through() {
                 leaks.push((origin, target, None));
             }
             let mut hit = obvhs::ray::RayHit::none();
-            let o =
-                obvhs::ray::Ray::new(Vec3A::from(origin), Vec3A::from(direction), 0.0, 1.0 + 1e-4);
+            let o = obvhs::ray::Ray::new(Vec3A::from(origin), Vec3A::from(direction), 0.0, 1.0 + 1e-4);
             if !cw.ray_traverse(o, &mut hit, |r, id| mt[id].intersect(r)) {
                 mt_leaks += 1;
             }
         }
     }
-    eprintln!(
-        "{rays} rays at edges/vertices; leaks: strahl {}, obvhs Möller–Trumbore {mt_leaks}",
-        leaks.len()
-    );
+    eprintln!("{rays} rays at edges/vertices; leaks: strahl {}, obvhs Möller–Trumbore {mt_leaks}", leaks.len());
     assert!(rays >= 1_000_000, "only {rays} rays");
     assert!(
         leaks.is_empty(),

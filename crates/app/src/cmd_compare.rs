@@ -9,8 +9,7 @@ use std::process::ExitCode;
 
 use anyhow::bail;
 use strahl_compare::{
-    Bound, CompareOptions, DiffOptions, FlipParams, compare_files_with_images, edge_band,
-    format_report,
+    Bound, CompareOptions, DiffOptions, FlipParams, compare_files_with_images, edge_band, format_report,
 };
 
 /// Compare a render (TEST) with a reference image.
@@ -90,8 +89,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         test_layer: args.test_layer.clone(),
         reference_layer: args.reference_layer.clone(),
     };
-    let (report, test, reference) =
-        compare_files_with_images(&args.test, &args.reference, &options)?;
+    let (report, test, reference) = compare_files_with_images(&args.test, &args.reference, &options)?;
 
     if let Some(path) = &args.diff {
         let diff = DiffOptions {
@@ -109,9 +107,5 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
             println!("diff       {}", path.display());
         }
     }
-    Ok(if report.passed {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    Ok(if report.passed { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use glam::Vec3;
 use strahl_accel::Bvh;
-use strahl_shade::{render, RenderSettings};
+use strahl_shade::{RenderSettings, render};
 
 use crate::output::{self, PngTransform};
 use crate::progress::Progress;

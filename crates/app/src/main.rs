@@ -47,7 +47,10 @@ fn main() -> ExitCode {
         }
         Err(e) => {
             let message = e.to_string();
-            eprintln!("strahl: {}", message.lines().next().unwrap_or("invalid command line").trim_start_matches("error: "));
+            eprintln!(
+                "strahl: {}",
+                message.lines().next().unwrap_or("invalid command line").trim_start_matches("error: ")
+            );
             return ExitCode::from(2);
         }
     };
@@ -61,7 +64,8 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!("strahl: {e:#}");
             // compare: 1 means "a bound was exceeded", so its errors are 2.
-            let usage = e.downcast_ref::<settings::UsageError>().is_some() || matches!(cli.command, Command::Compare(_));
+            let usage =
+                e.downcast_ref::<settings::UsageError>().is_some() || matches!(cli.command, Command::Compare(_));
             ExitCode::from(if usage { 2 } else { 1 })
         }
     }

@@ -48,7 +48,8 @@ pub fn write(film: &Film, output: &Output, options: &WriteOptions) -> anyhow::Re
 /// file's bytes independent of how many threads compressed it.
 fn write_exr(film: &Film, path: &std::path::Path, half: bool) -> anyhow::Result<()> {
     use exr::prelude::*;
-    let encoding = Encoding { compression: Compression::RLE, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
+    let encoding =
+        Encoding { compression: Compression::RLE, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
     let (w, h) = (film.width as usize, film.height as usize);
     let px = |p: Vec2<usize>| film.pixels[p.y() * w + p.x()];
     let file = BufWriter::new(File::create(path)?);
@@ -70,9 +71,15 @@ fn write_exr(film: &Film, path: &std::path::Path, half: bool) -> anyhow::Result<
 
 fn write_png(film: &Film, path: &std::path::Path, transform: PngTransform) -> anyhow::Result<()> {
     use image::ImageEncoder;
-    let bytes: Vec<u8> = film.pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).map(|c| encode_8bit(c, transform)).collect();
+    let bytes: Vec<u8> =
+        film.pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).map(|c| encode_8bit(c, transform)).collect();
     let mut file = BufWriter::new(File::create(path)?);
-    image::codecs::png::PngEncoder::new(&mut file).write_image(&bytes, film.width, film.height, image::ExtendedColorType::Rgb8)?;
+    image::codecs::png::PngEncoder::new(&mut file).write_image(
+        &bytes,
+        film.width,
+        film.height,
+        image::ExtendedColorType::Rgb8,
+    )?;
     file.flush()?;
     Ok(())
 }

@@ -13,7 +13,9 @@ impl Progress {
             return Progress { bar: None };
         }
         let bar = ProgressBar::with_draw_target(Some(rows as u64), ProgressDrawTarget::stderr());
-        if let Ok(style) = ProgressStyle::with_template("{spinner} rendering {bar:40} {percent:>3}% rows {pos}/{len}, {eta} left") {
+        if let Ok(style) =
+            ProgressStyle::with_template("{spinner} rendering {bar:40} {percent:>3}% rows {pos}/{len}, {eta} left")
+        {
             bar.set_style(style);
         }
         Progress { bar: Some(bar) }

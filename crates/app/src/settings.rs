@@ -58,7 +58,12 @@ pub fn check_outputs(paths: &[PathBuf]) -> anyhow::Result<Vec<Output>> {
         let format = match ext.as_deref() {
             Some("exr") => OutputFormat::Exr,
             Some("png") => OutputFormat::Png,
-            _ => return Err(usage(format!("{}: unknown output format (the extension must be .exr or .png)", path.display()))),
+            _ => {
+                return Err(usage(format!(
+                    "{}: unknown output format (the extension must be .exr or .png)",
+                    path.display()
+                )));
+            }
         };
         let dir = parent_dir(path);
         if !dir.is_dir() {

@@ -37,8 +37,7 @@ pub enum MetricName {
 
 impl MetricName {
     /// Accepted names, with aliases.
-    pub const NAMES: &'static str =
-        "mse, rmse, rel_mse (relmse), mean_abs (mae), max_abs (max), frac_over, flip";
+    pub const NAMES: &'static str = "mse, rmse, rel_mse (relmse), mean_abs (mae), max_abs (max), frac_over, flip";
 
     fn parse(s: &str) -> Option<Self> {
         Some(match s.to_ascii_lowercase().replace('-', "_").as_str() {
@@ -82,13 +81,8 @@ impl FromStr for Bound {
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let bad = |why: String| CompareError::InvalidArgument(format!("bad bound {s:?}: {why}"));
-        let (name, value) = s
-            .split_once('=')
-            .ok_or_else(|| bad("expected METRIC=VALUE".into()))?;
-        let limit: f64 = value
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("{value:?} is not a number")))?;
+        let (name, value) = s.split_once('=').ok_or_else(|| bad("expected METRIC=VALUE".into()))?;
+        let limit: f64 = value.trim().parse().map_err(|_| bad(format!("{value:?} is not a number")))?;
         if limit.is_nan() {
             return Err(bad("the limit is NaN".into()));
         }
@@ -114,12 +108,7 @@ impl FromStr for Bound {
                 ))
             }
         })?;
-        Ok(Bound {
-            spec: s.to_string(),
-            scope,
-            metric,
-            limit,
-        })
+        Ok(Bound { spec: s.to_string(), scope, metric, limit })
     }
 }
 

@@ -34,16 +34,7 @@ pub struct Rgb8Image {
 
 impl Rgb8Image {
     fn new(width: usize, height: usize, fill: [u8; 3]) -> Self {
-        Rgb8Image {
-            width,
-            height,
-            data: fill
-                .iter()
-                .copied()
-                .cycle()
-                .take(width * height * 3)
-                .collect(),
-        }
+        Rgb8Image { width, height, data: fill.iter().copied().cycle().take(width * height * 3).collect() }
     }
 
     fn set(&mut self, x: usize, y: usize, c: [u8; 3]) {
@@ -68,11 +59,7 @@ const BACKGROUND: [u8; 3] = [24, 24, 24];
 const TEXT: [u8; 3] = [230, 230, 230];
 
 /// Writes the error image (see the module doc) as PNG, via a temporary file.
-pub fn write_diff_png(
-    test: &LinearImage,
-    reference: &LinearImage,
-    path: &Path,
-) -> Result<(), CompareError> {
+pub fn write_diff_png(test: &LinearImage, reference: &LinearImage, path: &Path) -> Result<(), CompareError> {
     write_diff_png_with(test, reference, path, &DiffOptions::default())
 }
 
@@ -86,17 +73,8 @@ pub fn write_diff_png_with(
     let img = diff_image(test, reference, options)?;
     write_atomically(path, |w| {
         image::codecs::png::PngEncoder::new(w)
-            .write_image(
-                &img.data,
-                img.width as u32,
-                img.height as u32,
-                image::ExtendedColorType::Rgb8,
-            )
-            .map_err(|source| CompareError::Image {
-                path: path.to_path_buf(),
-                action: "encode the PNG",
-                source,
-            })
+            .write_image(&img.data, img.width as u32, img.height as u32, image::ExtendedColorType::Rgb8)
+            .map_err(|source| CompareError::Image { path: path.to_path_buf(), action: "encode the PNG", source })
     })
 }
 
@@ -126,11 +104,7 @@ pub fn diff_image(
                 IGNORED_COLOUR
             } else {
                 let e = max_channel_diff(test.rgb[i], reference.rgb[i]);
-                if e.is_nan() {
-                    NAN_COLOUR
-                } else {
-                    colour_map(position(e, bottom))
-                }
+                if e.is_nan() { NAN_COLOUR } else { colour_map(position(e, bottom)) }
             };
             out.set(x, y, colour);
         }
@@ -156,11 +130,7 @@ pub fn diff_image(
         for y in bar_y + bar_h..bar_y + bar_h + tick {
             out.set(x, y, TEXT);
         }
-        let label = if d == 0 {
-            "1".to_string()
-        } else {
-            format!("1e{d}")
-        };
+        let label = if d == 0 { "1".to_string() } else { format!("1e{d}") };
         let tw = text_width(&label, scale);
         let lx = x.saturating_sub(tw / 2).min(canvas_w.saturating_sub(tw));
         if lx >= last_label_end {
@@ -194,11 +164,7 @@ fn colour_map(t: f32) -> [u8; 3] {
         (1.00, [252.0, 255.0, 164.0]),
     ];
     let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-    let k = STOPS
-        .iter()
-        .position(|s| s.0 >= t)
-        .unwrap_or(STOPS.len() - 1)
-        .max(1);
+    let k = STOPS.iter().position(|s| s.0 >= t).unwrap_or(STOPS.len() - 1).max(1);
     let (t0, c0) = STOPS[k - 1];
     let (t1, c1) = STOPS[k];
     let f = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);

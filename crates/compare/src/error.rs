@@ -47,11 +47,7 @@ pub enum CompareError {
 
     /// A layer was asked for by name and the file has none of that name.
     #[error("{}: no layer named {layer:?}; layers: {}", path.display(), available.join(", "))]
-    NoSuchLayer {
-        path: PathBuf,
-        layer: String,
-        available: Vec<String>,
-    },
+    NoSuchLayer { path: PathBuf, layer: String, available: Vec<String> },
 
     /// Valid file, but a kind of content this crate does not handle.
     #[error("{}: {what}", path.display())]
@@ -79,9 +75,6 @@ pub enum CompareError {
 
 impl CompareError {
     pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
-        CompareError::Io {
-            path: path.to_path_buf(),
-            source,
-        }
+        CompareError::Io { path: path.to_path_buf(), source }
     }
 }

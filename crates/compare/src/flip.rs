@@ -40,12 +40,7 @@ impl Default for FlipParams {
     fn default() -> Self {
         // The same f32 expression as FLIP's default, so the value matches bit for bit.
         let ppd = 0.7f32 * (3840.0f32 / 0.7f32) * (std::f32::consts::PI / 180.0f32);
-        FlipParams {
-            ppd,
-            start_exposure: None,
-            stop_exposure: None,
-            num_exposures: None,
-        }
+        FlipParams { ppd, start_exposure: None, stop_exposure: None, num_exposures: None }
     }
 }
 
@@ -91,51 +86,20 @@ impl FlipMap {
 
 /// LDR-FLIP of two linear images, each clamped to [0, 1] first (what a display shows).
 /// For sRGB-encoded LDR images, decode them first (PNG input already is).
-pub fn ldr_flip(
-    test: &LinearImage,
-    reference: &LinearImage,
-    ppd: f32,
-) -> Result<FlipMap, CompareError> {
+pub fn ldr_flip(test: &LinearImage, reference: &LinearImage, ppd: f32) -> Result<FlipMap, CompareError> {
     check_same_size(test, reference, "test", "reference")?;
-    let clamp =
-        |img: &LinearImage| -> Vec<[f32; 3]> { img.rgb.iter().map(|p| p.map(clamp01)).collect() };
+    let clamp = |img: &LinearImage| -> Vec<[f32; 3]> { img.rgb.iter().map(|p| p.map(clamp01)).collect() };
     let filters = Filters::new(ppd);
-    let values = ldr_flip_linear(
-        &clamp(reference),
-        &clamp(test),
-        reference.width,
-        reference.height,
-        &filters,
-    );
-    Ok(FlipMap {
-        width: reference.width,
-        height: reference.height,
-        values,
-        exposures: None,
-    })
+    let values = ldr_flip_linear(&clamp(reference), &clamp(test), reference.width, reference.height, &filters);
+    Ok(FlipMap { width: reference.width, height: reference.height, values, exposures: None })
 }
 
 /// HDR-FLIP of two linear HDR images. Negative and NaN values count as 0 and
 /// values above 65504 as 65504 (FLIP is defined for non-negative radiance).
-pub fn hdr_flip(
-    test: &LinearImage,
-    reference: &LinearImage,
-    params: &FlipParams,
-) -> Result<FlipMap, CompareError> {
+pub fn hdr_flip(test: &LinearImage, reference: &LinearImage, params: &FlipParams) -> Result<FlipMap, CompareError> {
     check_same_size(test, reference, "test", "reference")?;
     let sanitize = |img: &LinearImage| -> Vec<[f32; 3]> {
-        img.rgb
-            .iter()
-            .map(|p| {
-                p.map(|v| {
-                    if v.is_nan() {
-                        0.0
-                    } else {
-                        v.clamp(0.0, 65504.0)
-                    }
-                })
-            })
-            .collect()
+        img.rgb.iter().map(|p| p.map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 65504.0) })).collect()
     };
     let (r, t) = (sanitize(reference), sanitize(test));
     let (w, h) = (reference.width, reference.height);
@@ -143,18 +107,13 @@ pub fn hdr_flip(
     let (auto_start, auto_stop) = exposure_range(&r);
     let start = params.start_exposure.unwrap_or(auto_start);
     let stop = params.stop_exposure.unwrap_or(auto_stop).max(start);
-    let count = params
-        .num_exposures
-        .unwrap_or_else(|| (stop - start).ceil().max(2.0) as usize)
-        .max(2);
+    let count = params.num_exposures.unwrap_or_else(|| (stop - start).ceil().max(2.0) as usize).max(2);
     let step = (stop - start) / (count - 1) as f32;
 
     let filters = Filters::new(params.ppd);
     let mut best = vec![0.0f32; w * h];
     let tone = |img: &[[f32; 3]], m: f32| -> Vec<[f32; 3]> {
-        img.par_iter()
-            .map(|p| p.map(|v| clamp01(aces(v * m))))
-            .collect()
+        img.par_iter().map(|p| p.map(|v| clamp01(aces(v * m)))).collect()
     };
     for i in 0..count {
         let m = (start + i as f32 * step).exp2();
@@ -165,12 +124,7 @@ pub fn hdr_flip(
             }
         }
     }
-    Ok(FlipMap {
-        width: w,
-        height: h,
-        values: best,
-        exposures: Some(ExposureRange { start, stop, count }),
-    })
+    Ok(FlipMap { width: w, height: h, values: best, exposures: Some(ExposureRange { start, stop, count }) })
 }
 
 // ---- constants of the paper -------------------------------------------------
@@ -197,14 +151,7 @@ const INV_WHITE: [f32; 3] = [1.052156925, 1.0, 0.918357670];
 
 /// ACES filmic fit (Narkowicz) with its 0.6 pre-exposure folded in:
 /// (a x² + b x + c) / (d x² + e x + f).
-const ACES: [f32; 6] = [
-    0.6 * 0.6 * 2.51,
-    0.6 * 0.03,
-    0.0,
-    0.6 * 0.6 * 2.43,
-    0.6 * 0.59,
-    0.14,
-];
+const ACES: [f32; 6] = [0.6 * 0.6 * 2.51, 0.6 * 0.03, 0.0, 0.6 * 0.6 * 2.43, 0.6 * 0.59, 0.14];
 
 fn clamp01(v: f32) -> f32 {
     v.clamp(0.0, 1.0)
@@ -231,11 +178,7 @@ fn exposure_range(reference: &[[f32; 3]]) -> (f32, f32) {
     if lum.is_empty() {
         return (0.0, 0.0);
     }
-    let y_max = lum
-        .iter()
-        .copied()
-        .fold(f32::NEG_INFINITY, f32::max)
-        .max(f32::EPSILON);
+    let y_max = lum.iter().copied().fold(f32::NEG_INFINITY, f32::max).max(f32::EPSILON);
     let mid = lum.len() / 2;
     let (_, median, _) = lum.select_nth_unstable_by(mid, f32::total_cmp);
     let y_median = median.max(f32::EPSILON);
@@ -246,21 +189,9 @@ fn exposure_range(reference: &[[f32; 3]]) -> (f32, f32) {
 
 fn rgb_to_xyz(c: [f32; 3]) -> [f32; 3] {
     let m = [
-        [
-            10135552.0 / 24577794.0,
-            8788810.0 / 24577794.0,
-            4435075.0 / 24577794.0,
-        ],
-        [
-            2613072.0 / 12288897.0,
-            8788810.0 / 12288897.0,
-            887015.0 / 12288897.0,
-        ],
-        [
-            1425312.0 / 73733382.0,
-            8788810.0 / 73733382.0,
-            70074185.0 / 73733382.0,
-        ],
+        [10135552.0 / 24577794.0, 8788810.0 / 24577794.0, 4435075.0 / 24577794.0],
+        [2613072.0 / 12288897.0, 8788810.0 / 12288897.0, 887015.0 / 12288897.0],
+        [1425312.0 / 73733382.0, 8788810.0 / 73733382.0, 70074185.0 / 73733382.0],
     ];
     mat3(&m, c)
 }
@@ -284,11 +215,7 @@ fn mat3(m: &[[f32; 3]; 3], c: [f32; 3]) -> [f32; 3] {
 
 /// XYZ → YCxCz, the linear opponent space the CSF filters work in.
 fn xyz_to_ycxcz(c: [f32; 3]) -> [f32; 3] {
-    let (x, y, z) = (
-        c[0] * INV_WHITE[0],
-        c[1] * INV_WHITE[1],
-        c[2] * INV_WHITE[2],
-    );
+    let (x, y, z) = (c[0] * INV_WHITE[0], c[1] * INV_WHITE[1], c[2] * INV_WHITE[2]);
     [116.0 * y - 16.0, 500.0 * (x - y), 200.0 * (y - z)]
 }
 
@@ -302,17 +229,9 @@ fn ycxcz_to_xyz(c: [f32; 3]) -> [f32; 3] {
 fn xyz_to_lab(c: [f32; 3]) -> [f32; 3] {
     let delta = 6.0f32 / 29.0;
     let f = |t: f32| {
-        if t > delta * delta * delta {
-            t.cbrt()
-        } else {
-            t / (3.0 * delta * delta) + 4.0 / 29.0
-        }
+        if t > delta * delta * delta { t.cbrt() } else { t / (3.0 * delta * delta) + 4.0 / 29.0 }
     };
-    let (fx, fy, fz) = (
-        f(c[0] * INV_WHITE[0]),
-        f(c[1] * INV_WHITE[1]),
-        f(c[2] * INV_WHITE[2]),
-    );
+    let (fx, fy, fz) = (f(c[0] * INV_WHITE[0]), f(c[1] * INV_WHITE[1]), f(c[2] * INV_WHITE[2]));
     [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
 }
 
@@ -357,8 +276,7 @@ impl Filters {
         let pi2 = pi * pi;
         let radius = (3.0 * (CSF_B_MAX / (2.0 * pi2)).sqrt() * ppd).ceil() as i32;
         let gauss = |x2: f32, (a, b): (f32, f32)| a * (pi / b).sqrt() * (-pi2 * x2 / b).exp();
-        let gauss_sqrt =
-            |x2: f32, (a, b): (f32, f32)| (a * (pi / b).sqrt()).sqrt() * (-pi2 * x2 / b).exp();
+        let gauss_sqrt = |x2: f32, (a, b): (f32, f32)| (a * (pi / b).sqrt()).sqrt() * (-pi2 * x2 / b).exp();
 
         let x2s: Vec<f32> = (-radius..=radius)
             .map(|i| {
@@ -383,34 +301,18 @@ impl Filters {
         let sd = 0.5 * FEATURE_WIDTH * ppd; // pixels
         let fr = (3.0 * sd).ceil() as i32;
         let xs: Vec<f32> = (-fr..=fr).map(|i| i as f32).collect();
-        let mut g: Vec<f32> = xs
-            .iter()
-            .map(|&x| (-(x * x) / (2.0 * sd * sd)).exp())
-            .collect();
+        let mut g: Vec<f32> = xs.iter().map(|&x| (-(x * x) / (2.0 * sd * sd)).exp()).collect();
         let mut dg: Vec<f32> = xs.iter().zip(&g).map(|(&x, &g)| -x * g).collect();
-        let mut ddg: Vec<f32> = xs
-            .iter()
-            .zip(&g)
-            .map(|(&x, &g)| (x * x / (sd * sd) - 1.0) * g)
-            .collect();
+        let mut ddg: Vec<f32> = xs.iter().zip(&g).map(|(&x, &g)| (x * x / (sd * sd) - 1.0) * g).collect();
         // The Gaussian sums to 1; each derivative's positive lobe to 1, its negative to −1.
         let g_sum: f32 = g.iter().sum();
         g.iter_mut().for_each(|w| *w /= g_sum);
         for k in [&mut dg, &mut ddg] {
             let pos: f32 = k.iter().filter(|&&v| v > 0.0).sum();
             let neg: f32 = -k.iter().filter(|&&v| v <= 0.0).sum::<f32>();
-            k.iter_mut()
-                .for_each(|w| *w /= if *w > 0.0 { pos } else { neg });
+            k.iter_mut().for_each(|w| *w /= if *w > 0.0 { pos } else { neg });
         }
-        Filters {
-            y,
-            cx,
-            cz1,
-            cz2,
-            g,
-            dg,
-            ddg,
-        }
+        Filters { y, cx, cz1, cz2, g, dg, ddg }
     }
 }
 
@@ -454,11 +356,7 @@ fn conv_cols(src: &[f32], w: usize, kernel: &[f32]) -> Vec<f32> {
 
 /// Y, Cx, Cz planes of a linear image.
 fn opponent_planes(img: &[[f32; 3]]) -> [Vec<f32>; 3] {
-    let mut planes = [
-        vec![0.0f32; img.len()],
-        vec![0.0f32; img.len()],
-        vec![0.0f32; img.len()],
-    ];
+    let mut planes = [vec![0.0f32; img.len()], vec![0.0f32; img.len()], vec![0.0f32; img.len()]];
     for (i, &p) in img.iter().enumerate() {
         let o = xyz_to_ycxcz(rgb_to_xyz(p));
         for c in 0..3 {
@@ -493,27 +391,13 @@ fn features(y_plane: &[f32], w: usize, f: &Filters) -> (Vec<f32>, Vec<f32>) {
     let smooth = conv_rows(&grey, w, &f.g);
     let dy = conv_cols(&smooth, w, &f.dg);
     let ddy = conv_cols(&smooth, w, &f.ddg);
-    let edge = dx
-        .iter()
-        .zip(&dy)
-        .map(|(a, b)| (a * a + b * b).sqrt())
-        .collect();
-    let point = ddx
-        .iter()
-        .zip(&ddy)
-        .map(|(a, b)| (a * a + b * b).sqrt())
-        .collect();
+    let edge = dx.iter().zip(&dy).map(|(a, b)| (a * a + b * b).sqrt()).collect();
+    let point = ddx.iter().zip(&ddy).map(|(a, b)| (a * a + b * b).sqrt()).collect();
     (edge, point)
 }
 
 /// FLIP of two linear images already in [0, 1].
-fn ldr_flip_linear(
-    reference: &[[f32; 3]],
-    test: &[[f32; 3]],
-    w: usize,
-    h: usize,
-    filters: &Filters,
-) -> Vec<f32> {
+fn ldr_flip_linear(reference: &[[f32; 3]], test: &[[f32; 3]], w: usize, h: usize, filters: &Filters) -> Vec<f32> {
     if w == 0 || h == 0 {
         return Vec::new();
     }
@@ -534,11 +418,7 @@ fn ldr_flip_linear(
             }
             let d = dist.powf(QC);
             // Compress large differences: [0, p_c·cmax) → [0, p_t), the rest → [p_t, 1].
-            let colour = if d < pccmax {
-                d * PT / pccmax
-            } else {
-                PT + (d - pccmax) / (cmax - pccmax) * (1.0 - PT)
-            };
+            let colour = if d < pccmax { d * PT / pccmax } else { PT + (d - pccmax) / (cmax - pccmax) * (1.0 - PT) };
             let edge = (r_edge[i] - t_edge[i]).abs();
             let point = (r_point[i] - t_point[i]).abs();
             // q_f = 0.5: a square root.

@@ -31,13 +31,7 @@ pub(crate) fn text_height(scale: usize) -> usize {
 }
 
 /// Calls `set(x, y)` for every lit pixel of `text` drawn with its top-left at (x0, y0).
-pub(crate) fn draw_text(
-    text: &str,
-    x0: usize,
-    y0: usize,
-    scale: usize,
-    mut set: impl FnMut(usize, usize),
-) {
+pub(crate) fn draw_text(text: &str, x0: usize, y0: usize, scale: usize, mut set: impl FnMut(usize, usize)) {
     for (k, c) in text.chars().enumerate() {
         let Some(rows) = glyph(c) else { continue };
         for (row, bits) in rows.iter().enumerate() {

@@ -27,8 +27,7 @@ mod write;
 
 pub use bounds::{Bound, BoundCheck, MetricName, Scope};
 pub use diff_image::{
-    DECADES, DiffOptions, IGNORED_COLOUR, NAN_COLOUR, Rgb8Image, diff_image, write_diff_png,
-    write_diff_png_with,
+    DECADES, DiffOptions, IGNORED_COLOUR, NAN_COLOUR, Rgb8Image, diff_image, write_diff_png, write_diff_png_with,
 };
 pub use edges::{edge_band, edge_mask};
 pub use error::CompareError;
@@ -38,12 +37,12 @@ pub use metrics::{Metrics, REL_MSE_EPS, compute_metrics};
 pub use read::{ReadOptions, SourceFormat, SourceInfo, read_image, read_image_with};
 pub use read_png::{linear_to_srgb, srgb_to_linear};
 pub use refcase::{
-    ALPHA_EPS, ALPHA_MAX_MISMATCH, CaseTolerances, CaseVerdict, RefcaseVerdict, Tolerance,
-    judge_refcase, read_case_tolerances, refcase_verdict,
+    ALPHA_EPS, ALPHA_MAX_MISMATCH, CaseTolerances, CaseVerdict, RefcaseVerdict, Tolerance, judge_refcase,
+    read_case_tolerances, refcase_verdict,
 };
 pub use report::{
-    CompareOptions, CompareReport, Coverage, FlipSummary, ImageSummary, LdrFlipSummary, ScaleFit,
-    compare, compare_files, compare_files_with_images,
+    CompareOptions, CompareReport, Coverage, FlipSummary, ImageSummary, LdrFlipSummary, ScaleFit, compare,
+    compare_files, compare_files_with_images,
 };
 pub use scale_fit::{HINT_TOLERANCE, fit_scale, unit_hint};
 pub use text::format_report;

@@ -19,32 +19,18 @@ pub struct LinearImage {
 impl LinearImage {
     /// A black image without alpha.
     pub fn new(width: usize, height: usize) -> Self {
-        LinearImage {
-            width,
-            height,
-            rgb: vec![[0.0; 3]; width * height],
-            alpha: None,
-        }
+        LinearImage { width, height, rgb: vec![[0.0; 3]; width * height], alpha: None }
     }
 
     /// An image whose pixel (x, y) is `f(x, y)`; no alpha.
-    pub fn from_fn(
-        width: usize,
-        height: usize,
-        mut f: impl FnMut(usize, usize) -> [f32; 3],
-    ) -> Self {
+    pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> [f32; 3]) -> Self {
         let mut rgb = Vec::with_capacity(width * height);
         for y in 0..height {
             for x in 0..width {
                 rgb.push(f(x, y));
             }
         }
-        LinearImage {
-            width,
-            height,
-            rgb,
-            alpha: None,
-        }
+        LinearImage { width, height, rgb, alpha: None }
     }
 
     /// Number of pixels.
@@ -66,11 +52,7 @@ impl LinearImage {
         LinearImage {
             width: self.width,
             height: self.height,
-            rgb: self
-                .rgb
-                .iter()
-                .map(|p| [p[0] * k, p[1] * k, p[2] * k])
-                .collect(),
+            rgb: self.rgb.iter().map(|p| [p[0] * k, p[1] * k, p[2] * k]).collect(),
             alpha: self.alpha.clone(),
         }
     }

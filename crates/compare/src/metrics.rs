@@ -86,11 +86,7 @@ pub fn compute_metrics(
         mse,
         rmse: mse.sqrt(),
         rel_mse: rel / values,
-        psnr: if n == 0 {
-            f64::NAN
-        } else {
-            -10.0 * mse.log10()
-        },
+        psnr: if n == 0 { f64::NAN } else { -10.0 * mse.log10() },
         mean_abs: abs / values,
         max_abs,
         max_abs_at: max_at,

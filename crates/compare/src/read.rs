@@ -49,10 +49,7 @@ pub fn read_image(path: &Path) -> Result<LinearImage, CompareError> {
 /// `beauty` or `combined` (any part of a dotted name, any case); else the first
 /// RGB layer; an error lists the candidates when two layers are named beauty or
 /// combined, or when only several Y layers exist.
-pub fn read_image_with(
-    path: &Path,
-    options: &ReadOptions,
-) -> Result<(LinearImage, SourceInfo), CompareError> {
+pub fn read_image_with(path: &Path, options: &ReadOptions) -> Result<(LinearImage, SourceInfo), CompareError> {
     let mut magic = [0u8; 4];
     let n = std::fs::File::open(path)
         .and_then(|mut f| read_up_to(&mut f, &mut magic))
@@ -65,9 +62,7 @@ pub fn read_image_with(
     } else if magic.len() >= 3 && magic[..3] == [0xff, 0xd8, 0xff] {
         read_png::read_png_or_jpeg(path, SourceFormat::Jpeg)
     } else {
-        Err(CompareError::UnknownFormat {
-            path: path.to_path_buf(),
-        })
+        Err(CompareError::UnknownFormat { path: path.to_path_buf() })
     }
 }
 

@@ -27,11 +27,7 @@ impl Group<'_> {
         self.channels
             .iter()
             .find(|(b, _)| b == base)
-            .or_else(|| {
-                self.channels
-                    .iter()
-                    .find(|(b, _)| b.eq_ignore_ascii_case(base))
-            })
+            .or_else(|| self.channels.iter().find(|(b, _)| b.eq_ignore_ascii_case(base)))
             .map(|(_, c)| *c)
     }
 
@@ -44,18 +40,11 @@ impl Group<'_> {
     }
 
     fn display_name(&self) -> String {
-        if self.name.is_empty() {
-            "(default)".to_string()
-        } else {
-            self.name.clone()
-        }
+        if self.name.is_empty() { "(default)".to_string() } else { self.name.clone() }
     }
 }
 
-pub(crate) fn read_exr(
-    path: &Path,
-    options: &ReadOptions,
-) -> Result<(LinearImage, SourceInfo), CompareError> {
+pub(crate) fn read_exr(path: &Path, options: &ReadOptions) -> Result<(LinearImage, SourceInfo), CompareError> {
     use exr::prelude::{ReadChannels, ReadLayers};
     let image = exr::prelude::read()
         .no_deep_data()
@@ -64,20 +53,12 @@ pub(crate) fn read_exr(
         .all_layers()
         .all_attributes()
         .from_file(path)
-        .map_err(|source| CompareError::Exr {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        .map_err(|source| CompareError::Exr { path: path.to_path_buf(), source })?;
 
     let single_part = image.layer_data.len() == 1;
     let mut groups: Vec<Group> = Vec::new();
     for layer in &image.layer_data {
-        let part_name = layer
-            .attributes
-            .layer_name
-            .as_ref()
-            .map(|t| t.to_string())
-            .unwrap_or_default();
+        let part_name = layer.attributes.layer_name.as_ref().map(|t| t.to_string()).unwrap_or_default();
         for channel in &layer.channel_data.list {
             let full = channel.name.to_string();
             let (prefix, base) = match full.rfind('.') {
@@ -92,36 +73,21 @@ pub(crate) fn read_exr(
                 .join(".");
             let is_default = prefix.is_empty() && single_part;
             let size = (layer.size.0, layer.size.1);
-            match groups
-                .iter_mut()
-                .find(|g| g.name == name && g.size == size && g.is_default == is_default)
-            {
+            match groups.iter_mut().find(|g| g.name == name && g.size == size && g.is_default == is_default) {
                 Some(g) => g.channels.push((base, channel)),
-                None => groups.push(Group {
-                    name,
-                    is_default,
-                    size,
-                    channels: vec![(base, channel)],
-                }),
+                None => groups.push(Group { name, is_default, size, channels: vec![(base, channel)] }),
             }
         }
     }
 
-    let colour_layers: Vec<String> = groups
-        .iter()
-        .filter(|g| g.has_rgb() || g.has_y_only())
-        .map(Group::display_name)
-        .collect();
+    let colour_layers: Vec<String> =
+        groups.iter().filter(|g| g.has_rgb() || g.has_y_only()).map(Group::display_name).collect();
     let chosen = choose_group(path, &groups, options, &colour_layers)?;
     let group = &groups[chosen];
     let (image, channels) = extract(path, group)?;
     let info = SourceInfo {
         format: SourceFormat::Exr,
-        layer: if group.name.is_empty() {
-            None
-        } else {
-            Some(group.name.clone())
-        },
+        layer: if group.name.is_empty() { None } else { Some(group.name.clone()) },
         channels,
         layers: colour_layers,
     };
@@ -139,20 +105,14 @@ fn choose_group(
         let by_name = |exact: bool| {
             groups.iter().position(|g| {
                 let n = g.display_name();
-                if exact {
-                    n == *wanted || g.name == *wanted
-                } else {
-                    n.eq_ignore_ascii_case(wanted)
-                }
+                if exact { n == *wanted || g.name == *wanted } else { n.eq_ignore_ascii_case(wanted) }
             })
         };
-        return by_name(true)
-            .or_else(|| by_name(false))
-            .ok_or_else(|| CompareError::NoSuchLayer {
-                path: path.to_path_buf(),
-                layer: wanted.clone(),
-                available: colour_layers.to_vec(),
-            });
+        return by_name(true).or_else(|| by_name(false)).ok_or_else(|| CompareError::NoSuchLayer {
+            path: path.to_path_buf(),
+            layer: wanted.clone(),
+            available: colour_layers.to_vec(),
+        });
     }
 
     let usable = |g: &Group| g.has_rgb() || g.has_y_only();
@@ -162,9 +122,10 @@ fn choose_group(
     let beauty: Vec<usize> = (0..groups.len())
         .filter(|&i| {
             usable(&groups[i])
-                && groups[i].name.split('.').any(|part| {
-                    part.eq_ignore_ascii_case("beauty") || part.eq_ignore_ascii_case("combined")
-                })
+                && groups[i]
+                    .name
+                    .split('.')
+                    .any(|part| part.eq_ignore_ascii_case("beauty") || part.eq_ignore_ascii_case("combined"))
         })
         .collect();
     match beauty.len() {
@@ -180,30 +141,23 @@ fn choose_group(
     if let Some(i) = groups.iter().position(Group::has_rgb) {
         return Ok(i);
     }
-    let grey: Vec<usize> = (0..groups.len())
-        .filter(|&i| groups[i].has_y_only())
-        .collect();
+    let grey: Vec<usize> = (0..groups.len()).filter(|&i| groups[i].has_y_only()).collect();
     match grey.len() {
         1 => Ok(grey[0]),
         0 => {
             let all: Vec<String> = groups
                 .iter()
                 .flat_map(|g| {
-                    g.channels.iter().map(move |(b, _)| {
-                        if g.name.is_empty() {
-                            b.clone()
-                        } else {
-                            format!("{}.{b}", g.name)
-                        }
-                    })
+                    g.channels.iter().map(
+                        move |(b, _)| {
+                            if g.name.is_empty() { b.clone() } else { format!("{}.{b}", g.name) }
+                        },
+                    )
                 })
                 .collect();
             Err(CompareError::MissingChannels {
                 path: path.to_path_buf(),
-                what: format!(
-                    "no layer has R, G and B (or Y) channels; channels: {}",
-                    all.join(", ")
-                ),
+                what: format!("no layer has R, G and B (or Y) channels; channels: {}", all.join(", ")),
             })
         }
         _ => Err(CompareError::AmbiguousLayers {
@@ -225,10 +179,7 @@ fn extract(path: &Path, group: &Group) -> Result<(LinearImage, Vec<String>), Com
         if channel.sampling.0 != 1 || channel.sampling.1 != 1 {
             return Err(CompareError::Unsupported {
                 path: path.to_path_buf(),
-                what: format!(
-                    "channel {} is subsampled ({}x{})",
-                    channel.name, channel.sampling.0, channel.sampling.1
-                ),
+                what: format!("channel {} is subsampled ({}x{})", channel.name, channel.sampling.0, channel.sampling.1),
             });
         }
         let (values, kind): (Vec<f32>, &str) = match &channel.sample_data {
@@ -239,11 +190,7 @@ fn extract(path: &Path, group: &Group) -> Result<(LinearImage, Vec<String>), Com
         if values.len() != n {
             return Err(CompareError::Unsupported {
                 path: path.to_path_buf(),
-                what: format!(
-                    "channel {} holds {} samples for {width}x{height} pixels",
-                    channel.name,
-                    values.len()
-                ),
+                what: format!("channel {} holds {} samples for {width}x{height} pixels", channel.name, values.len()),
             });
         }
         described.push(format!("{}:{kind}", channel.name));
@@ -269,13 +216,5 @@ fn extract(path: &Path, group: &Group) -> Result<(LinearImage, Vec<String>), Com
         });
     };
     let alpha = take("A")?;
-    Ok((
-        LinearImage {
-            width,
-            height,
-            rgb,
-            alpha,
-        },
-        described,
-    ))
+    Ok((LinearImage { width, height, rgb, alpha }, described))
 }

@@ -83,9 +83,7 @@ pub fn refcase_verdict(
     if let Some(a) = alpha_reference {
         check_same_size(test, a, "test", "alpha reference")?;
         if a.alpha.is_none() {
-            return Err(CompareError::MissingAlpha {
-                what: "the alpha reference".into(),
-            });
+            return Err(CompareError::MissingAlpha { what: "the alpha reference".into() });
         }
     }
     let n = test.len();
@@ -110,11 +108,7 @@ pub fn refcase_verdict(
             }
         }
     }
-    let rmse = if good > 0 {
-        (sum_sq / (3 * good) as f64).sqrt()
-    } else {
-        0.0
-    };
+    let rmse = if good > 0 { (sum_sq / (3 * good) as f64).sqrt() } else { 0.0 };
 
     let mut failures = Vec::new();
     let allowed_bad = allowed_count(tol.max_bad, n);
@@ -134,10 +128,7 @@ pub fn refcase_verdict(
         ));
     }
     if !within(rmse, decimal(tol.rmse)) {
-        failures.push(format!(
-            "RMSE of the good pixels {rmse:.3e} exceeds {:.3e}",
-            tol.rmse
-        ));
+        failures.push(format!("RMSE of the good pixels {rmse:.3e} exceeds {:.3e}", tol.rmse));
     }
 
     let mut alpha_mismatch = None;
@@ -145,11 +136,7 @@ pub fn refcase_verdict(
         match &test.alpha {
             None => failures.push("the test image has no alpha channel".to_string()),
             Some(a_test) => {
-                let m = a_test
-                    .iter()
-                    .zip(a_ref)
-                    .filter(|(t, r)| !within((*t - *r).abs(), ALPHA_EPS))
-                    .count();
+                let m = a_test.iter().zip(a_ref).filter(|(t, r)| !within((*t - *r).abs(), ALPHA_EPS)).count();
                 alpha_mismatch = Some(m);
                 let allowed = (ALPHA_MAX_MISMATCH * n as f64 + 1e-9).floor() as usize;
                 if m > allowed {
@@ -163,14 +150,7 @@ pub fn refcase_verdict(
         }
     }
 
-    Ok(RefcaseVerdict {
-        passed: failures.is_empty(),
-        bad,
-        bad_interior,
-        rmse,
-        alpha_mismatch,
-        failures,
-    })
+    Ok(RefcaseVerdict { passed: failures.is_empty(), bad, bad_interior, rmse, alpha_mismatch, failures })
 }
 
 /// The f64 a person meant by an f32 from JSON: 0.005f32 is 0.00499999988…, and
@@ -204,29 +184,18 @@ pub fn judge_refcase(test: &LinearImage, case_dir: &Path) -> Result<CaseVerdict,
     let oracle_img = crate::read_image(&oracle_path)?;
     let povray_img = crate::read_image(&povray_path)?;
     let label = |e: CompareError, p: &Path| match e {
-        CompareError::SizeMismatch {
-            test_size,
-            ref_size,
-            ..
-        } => CompareError::SizeMismatch {
+        CompareError::SizeMismatch { test_size, ref_size, .. } => CompareError::SizeMismatch {
             test: "the render".into(),
             reference: p.display().to_string(),
             test_size,
             ref_size,
         },
-        CompareError::MissingAlpha { .. } => CompareError::MissingAlpha {
-            what: p.display().to_string(),
-        },
+        CompareError::MissingAlpha { .. } => CompareError::MissingAlpha { what: p.display().to_string() },
         other => other,
     };
-    let oracle = refcase_verdict(test, &oracle_img, &tol.oracle, Some(&oracle_img))
-        .map_err(|e| label(e, &oracle_path))?;
-    let povray = refcase_verdict(test, &povray_img, &tol.povray, None)
-        .map_err(|e| label(e, &povray_path))?;
+    let oracle =
+        refcase_verdict(test, &oracle_img, &tol.oracle, Some(&oracle_img)).map_err(|e| label(e, &oracle_path))?;
+    let povray = refcase_verdict(test, &povray_img, &tol.povray, None).map_err(|e| label(e, &povray_path))?;
     let passed = oracle.passed && povray.passed;
-    Ok(CaseVerdict {
-        oracle,
-        povray,
-        passed,
-    })
+    Ok(CaseVerdict { oracle, povray, passed })
 }

@@ -131,11 +131,7 @@ pub struct CompareReport {
 }
 
 /// Reads both files and compares them; errors name the file.
-pub fn compare_files(
-    test: &Path,
-    reference: &Path,
-    options: &CompareOptions,
-) -> Result<CompareReport, CompareError> {
+pub fn compare_files(test: &Path, reference: &Path, options: &CompareOptions) -> Result<CompareReport, CompareError> {
     compare_files_with_images(test, reference, options).map(|(report, _, _)| report)
 }
 
@@ -146,22 +142,10 @@ pub fn compare_files_with_images(
     reference: &Path,
     options: &CompareOptions,
 ) -> Result<(CompareReport, LinearImage, LinearImage), CompareError> {
-    let read = |path: &Path, layer: &Option<String>| {
-        read_image_with(
-            path,
-            &ReadOptions {
-                layer: layer.clone(),
-            },
-        )
-    };
+    let read = |path: &Path, layer: &Option<String>| read_image_with(path, &ReadOptions { layer: layer.clone() });
     let (t, t_info) = read(test, &options.test_layer)?;
     let (r, r_info) = read(reference, &options.reference_layer)?;
-    check_same_size(
-        &t,
-        &r,
-        &test.display().to_string(),
-        &reference.display().to_string(),
-    )?;
+    check_same_size(&t, &r, &test.display().to_string(), &reference.display().to_string())?;
     let mut report = compare(&t, &r, options)?;
     report.test.path = Some(test.display().to_string());
     report.test.source = Some(t_info);
@@ -178,9 +162,7 @@ pub fn compare(
 ) -> Result<CompareReport, CompareError> {
     check_same_size(test, reference, "test", "reference")?;
     if options.flip.is_none() && options.bounds.iter().any(|b| b.metric == MetricName::Flip) {
-        return Err(CompareError::InvalidArgument(
-            "a bound on flip needs FLIP, which was switched off".into(),
-        ));
+        return Err(CompareError::InvalidArgument("a bound on flip needs FLIP, which was switched off".into()));
     }
     let n = test.len();
 
@@ -195,20 +177,8 @@ pub fn compare(
         None => None,
     };
     let flip_values = flip_map.as_ref().map(|m| m.values.as_slice());
-    let all = compute_metrics(
-        test,
-        reference,
-        Some(&all_mask),
-        options.threshold,
-        flip_values,
-    );
-    let covered = compute_metrics(
-        test,
-        reference,
-        Some(&covered_mask),
-        options.threshold,
-        flip_values,
-    );
+    let all = compute_metrics(test, reference, Some(&all_mask), options.threshold, flip_values);
+    let covered = compute_metrics(test, reference, Some(&covered_mask), options.threshold, flip_values);
 
     let k = fit_scale(test, reference, Some(&covered_mask));
     let scale_fit = match k {
@@ -220,13 +190,7 @@ pub fn compare(
             };
             let sf = scaled_flip.as_ref().map(|m| m.values.as_slice());
             let s_all = compute_metrics(&scaled, reference, Some(&all_mask), options.threshold, sf);
-            let s_cov = compute_metrics(
-                &scaled,
-                reference,
-                Some(&covered_mask),
-                options.threshold,
-                sf,
-            );
+            let s_cov = compute_metrics(&scaled, reference, Some(&covered_mask), options.threshold, sf);
             // A hint only where scaling explains most of the difference.
             let explains = s_cov.rmse <= 0.5 * covered.rmse;
             ScaleFit {
@@ -237,13 +201,7 @@ pub fn compare(
                 covered: Some(s_cov),
             }
         }
-        None => ScaleFit {
-            k: None,
-            test_over_reference: None,
-            hint: None,
-            all: None,
-            covered: None,
-        },
+        None => ScaleFit { k: None, test_over_reference: None, hint: None, all: None, covered: None },
     };
 
     let flip_ldr = match (options.exposure, &options.flip) {
@@ -263,11 +221,7 @@ pub fn compare(
         path: None,
         source: None,
         has_alpha: img.alpha.is_some(),
-        nonfinite_pixels: img
-            .rgb
-            .iter()
-            .filter(|p| p.iter().any(|v| !v.is_finite()))
-            .count(),
+        nonfinite_pixels: img.rgb.iter().filter(|p| p.iter().any(|v| !v.is_finite())).count(),
     };
     let mut report = CompareReport {
         test: summary(test),
@@ -302,10 +256,7 @@ fn coverage(test: &LinearImage, reference: &LinearImage) -> (Coverage, Vec<bool>
         (None, None) => (Coverage::NoAlpha, vec![true; n]),
         (Some(a), None) => (Coverage::Test, a.iter().map(|&v| v > 0.0).collect()),
         (None, Some(a)) => (Coverage::Reference, a.iter().map(|&v| v > 0.0).collect()),
-        (Some(a), Some(b)) => (
-            Coverage::Either,
-            a.iter().zip(b).map(|(&x, &y)| x > 0.0 || y > 0.0).collect(),
-        ),
+        (Some(a), Some(b)) => (Coverage::Either, a.iter().zip(b).map(|(&x, &y)| x > 0.0 || y > 0.0).collect()),
     }
 }
 

@@ -7,11 +7,7 @@ use crate::LinearImage;
 /// Least-squares k minimising Σ (k·test − ref)² over R, G, B of the pixels where
 /// `mask` is true (all pixels without a mask), skipping non-finite values:
 /// k = Σ t·r / Σ t². `None` when the test is black there.
-pub fn fit_scale(
-    test: &LinearImage,
-    reference: &LinearImage,
-    mask: Option<&[bool]>,
-) -> Option<f64> {
+pub fn fit_scale(test: &LinearImage, reference: &LinearImage, mask: Option<&[bool]>) -> Option<f64> {
     let (mut tr, mut tt) = (0.0f64, 0.0f64);
     for i in 0..test.len().min(reference.len()) {
         if mask.is_some_and(|m| !m[i]) {
@@ -84,20 +80,9 @@ pub fn unit_hint(k: f64) -> Option<String> {
     ANCHORS
         .iter()
         .find(|a| (ratio / a.ratio - 1.0).abs() <= HINT_TOLERANCE)
-        .map(|a| {
-            format!(
-                "TEST is {} REFERENCE (ratio {}): {}",
-                a.label,
-                fmt_ratio(ratio),
-                a.why
-            )
-        })
+        .map(|a| format!("TEST is {} REFERENCE (ratio {}): {}", a.label, fmt_ratio(ratio), a.why))
 }
 
 fn fmt_ratio(r: f64) -> String {
-    if r >= 1.0 {
-        format!("{r:.4}")
-    } else {
-        format!("1/{:.4}", 1.0 / r)
-    }
+    if r >= 1.0 { format!("{r:.4}") } else { format!("1/{:.4}", 1.0 / r) }
 }

@@ -20,58 +20,32 @@ pub fn format_report(r: &CompareReport) -> String {
     };
     let _ = write!(s, "pixels     {}x{} = {n}, {covered}", r.width, r.height);
     if r.ignore_edges > 0 {
-        let _ = write!(
-            s,
-            ", {} within {} px of an edge left out",
-            r.ignored_pixels, r.ignore_edges
-        );
+        let _ = write!(s, ", {} within {} px of an edge left out", r.ignored_pixels, r.ignore_edges);
     }
     s.push('\n');
     for (label, img) in [("TEST", &r.test), ("REFERENCE", &r.reference)] {
         if img.nonfinite_pixels > 0 {
-            let _ = writeln!(
-                s,
-                "warning    {label} has {} pixels with NaN or infinite values",
-                img.nonfinite_pixels
-            );
+            let _ = writeln!(s, "warning    {label} has {} pixels with NaN or infinite values", img.nonfinite_pixels);
         }
     }
     s.push('\n');
 
     let with_covered = r.coverage != Coverage::NoAlpha;
-    table(
-        &mut s,
-        "",
-        &r.all,
-        with_covered.then_some(&r.covered),
-        r.threshold,
-    );
+    table(&mut s, "", &r.all, with_covered.then_some(&r.covered), r.threshold);
 
     s.push('\n');
     match (r.scale_fit.k, r.scale_fit.test_over_reference) {
         (Some(k), Some(ratio)) => {
-            let _ = writeln!(
-                s,
-                "scale fit  REFERENCE ≈ k·TEST with k = {k:.6} (TEST/REFERENCE = {ratio:.6})"
-            );
+            let _ = writeln!(s, "scale fit  REFERENCE ≈ k·TEST with k = {k:.6} (TEST/REFERENCE = {ratio:.6})");
             if let Some(all) = &r.scale_fit.all {
-                table(
-                    &mut s,
-                    "after fit ",
-                    all,
-                    r.scale_fit.covered.as_ref().filter(|_| with_covered),
-                    r.threshold,
-                );
+                table(&mut s, "after fit ", all, r.scale_fit.covered.as_ref().filter(|_| with_covered), r.threshold);
             }
             if let Some(h) = &r.scale_fit.hint {
                 let _ = writeln!(s, "hint       {h}");
             }
         }
         _ => {
-            let _ = writeln!(
-                s,
-                "scale fit  none: TEST is black where REFERENCE is covered"
-            );
+            let _ = writeln!(s, "scale fit  none: TEST is black where REFERENCE is covered");
         }
     }
     if let Some((f, e)) = r.flip.as_ref().and_then(|f| f.exposures.map(|e| (f, e))) {
@@ -135,41 +109,20 @@ fn table(s: &mut String, prefix: &str, all: &Metrics, covered: Option<&Metrics>,
         if covered.is_some() { "covered" } else { "" }
     );
     let mut row = |name: &str, f: &dyn Fn(&Metrics) -> String| {
-        let _ = writeln!(
-            s,
-            "{:<10} {name:<26} {:>14} {:>14}",
-            "",
-            f(all),
-            covered.map_or(String::new(), f)
-        );
+        let _ = writeln!(s, "{:<10} {name:<26} {:>14} {:>14}", "", f(all), covered.map_or(String::new(), f));
     };
     row("RMSE", &|m| sci(m.rmse));
     row("relative MSE", &|m| sci(m.rel_mse));
     row("PSNR (dB, peak 1)", &|m| {
-        if m.psnr.is_infinite() {
-            "inf".into()
-        } else {
-            format!("{:.2}", m.psnr)
-        }
+        if m.psnr.is_infinite() { "inf".into() } else { format!("{:.2}", m.psnr) }
     });
     row("mean |error|", &|m| sci(m.mean_abs));
     row("max |error|", &|m| sci(m.max_abs));
-    row("  at (x, y)", &|m| {
-        m.max_abs_at
-            .map_or("-".into(), |[x, y]| format!("({x}, {y})"))
-    });
-    row(&format!("error > {threshold}·(1+|ref|)"), &|m| {
-        format!("{:.3} %", 100.0 * m.frac_over)
-    });
-    row("HDR-FLIP mean", &|m| {
-        m.flip.map_or("-".into(), |f| format!("{f:.5}"))
-    });
+    row("  at (x, y)", &|m| m.max_abs_at.map_or("-".into(), |[x, y]| format!("({x}, {y})")));
+    row(&format!("error > {threshold}·(1+|ref|)"), &|m| format!("{:.3} %", 100.0 * m.frac_over));
+    row("HDR-FLIP mean", &|m| m.flip.map_or("-".into(), |f| format!("{f:.5}")));
 }
 
 fn sci(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else {
-        format!("{v:.4e}")
-    }
+    if v == 0.0 { "0".into() } else { format!("{v:.4e}") }
 }

@@ -20,20 +20,14 @@ pub(crate) fn write_atomically(
     };
     if !dir.is_dir() {
         let why = format!("the folder {} does not exist", dir.display());
-        return Err(CompareError::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::NotFound, why),
-        ));
+        return Err(CompareError::io(path, std::io::Error::new(std::io::ErrorKind::NotFound, why)));
     }
-    let tmp = tempfile::Builder::new()
-        .prefix(".strahl-tmp-")
-        .tempfile_in(dir)
-        .map_err(|e| CompareError::io(path, e))?;
+    let tmp =
+        tempfile::Builder::new().prefix(".strahl-tmp-").tempfile_in(dir).map_err(|e| CompareError::io(path, e))?;
     let mut writer = BufWriter::new(tmp.reopen().map_err(|e| CompareError::io(path, e))?);
     fill(&mut writer)?;
     writer.flush().map_err(|e| CompareError::io(path, e))?;
     drop(writer);
-    tmp.persist(path)
-        .map_err(|e| CompareError::io(path, e.error))?;
+    tmp.persist(path).map_err(|e| CompareError::io(path, e.error))?;
     Ok(())
 }

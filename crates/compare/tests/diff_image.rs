@@ -4,8 +4,8 @@
 mod common;
 
 use strahl_compare::{
-    CompareError, DiffOptions, IGNORED_COLOUR, LinearImage, NAN_COLOUR, diff_image, read_image,
-    write_diff_png, write_diff_png_with,
+    CompareError, DiffOptions, IGNORED_COLOUR, LinearImage, NAN_COLOUR, diff_image, read_image, write_diff_png,
+    write_diff_png_with,
 };
 
 /// A row of pixels whose errors are 0, 1e-4, 1e-3, 1e-2, 1e-1, 1, NaN.
@@ -25,17 +25,9 @@ fn colours_grow_with_the_error() {
     let (test, reference) = error_row();
     let img = diff_image(&test, &reference, &DiffOptions::default()).unwrap();
     let px: Vec<[u8; 3]> = (0..7).map(|x| img.get(x, 0)).collect();
-    assert_eq!(
-        px[0], px[1],
-        "1e-4 is the bottom of the scale, as dark as 0"
-    );
+    assert_eq!(px[0], px[1], "1e-4 is the bottom of the scale, as dark as 0");
     for k in 1..5 {
-        assert!(
-            brightness(px[k + 1]) > brightness(px[k]),
-            "error 1e{} not brighter: {:?}",
-            k as i32 - 3,
-            px
-        );
+        assert!(brightness(px[k + 1]) > brightness(px[k]), "error 1e{} not brighter: {:?}", k as i32 - 3, px);
     }
     assert_eq!(px[5], [252, 255, 164], "an error of 1 is the top colour");
     assert_eq!(px[6], NAN_COLOUR);
@@ -45,24 +37,8 @@ fn colours_grow_with_the_error() {
 fn exposure_moves_the_scale() {
     let (test, reference) = error_row();
     let plain = diff_image(&test, &reference, &DiffOptions::default()).unwrap();
-    let darker = diff_image(
-        &test,
-        &reference,
-        &DiffOptions {
-            exposure: -2.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let brighter = diff_image(
-        &test,
-        &reference,
-        &DiffOptions {
-            exposure: 2.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let darker = diff_image(&test, &reference, &DiffOptions { exposure: -2.0, ..Default::default() }).unwrap();
+    let brighter = diff_image(&test, &reference, &DiffOptions { exposure: 2.0, ..Default::default() }).unwrap();
     // At −2 EV the top is an error of 4, so 1 is no longer the brightest colour.
     assert!(brightness(darker.get(5, 0)) < brightness(plain.get(5, 0)));
     assert!(brightness(brighter.get(3, 0)) > brightness(plain.get(3, 0)));
@@ -73,15 +49,7 @@ fn ignored_pixels_are_grey() {
     let (test, reference) = error_row();
     let mut ignored = vec![false; 7];
     ignored[5] = true;
-    let img = diff_image(
-        &test,
-        &reference,
-        &DiffOptions {
-            exposure: 0.0,
-            ignored: Some(ignored),
-        },
-    )
-    .unwrap();
+    let img = diff_image(&test, &reference, &DiffOptions { exposure: 0.0, ignored: Some(ignored) }).unwrap();
     assert_eq!(img.get(5, 0), IGNORED_COLOUR);
 }
 
@@ -96,11 +64,7 @@ fn the_png_has_the_image_and_a_labelled_colour_bar() {
 
     let png = image::open(&path).unwrap().to_rgb8();
     assert_eq!(png.width(), 200);
-    assert!(
-        png.height() > 50 + 15,
-        "room for the colour bar: {}",
-        png.height()
-    );
+    assert!(png.height() > 50 + 15, "room for the colour bar: {}", png.height());
     assert!(png.get_pixel(100, 25).0 != png.get_pixel(0, 0).0);
     // The bar's left end is the bottom colour, its right end the top colour.
     let bar_y = 50 + 4 + 5;
@@ -113,10 +77,7 @@ fn the_png_has_the_image_and_a_labelled_colour_bar() {
         .count();
     assert!(label_pixels > 40, "{label_pixels} label pixels");
     // Only the PNG is left in the folder: no temporary file.
-    let names: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, ["diff.png"]);
     // The PNG reads back as an image (an 8-bit sRGB file).
     assert_eq!(read_image(&path).unwrap().width, 200);

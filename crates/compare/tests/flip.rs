@@ -13,22 +13,13 @@ use strahl_compare::{FlipParams, LinearImage, hdr_flip, ldr_flip};
 fn ldr_pair() -> (LinearImage, LinearImage) {
     let (w, h) = (40, 30);
     let reference = LinearImage::from_fn(w, h, |x, y| {
-        [
-            x as f64 / 39.0,
-            y as f64 / 29.0,
-            0.25 + 0.5 * ((x * y) % 7) as f64 / 6.0,
-        ]
-        .map(|v| v as f32)
+        [x as f64 / 39.0, y as f64 / 29.0, 0.25 + 0.5 * ((x * y) % 7) as f64 / 6.0].map(|v| v as f32)
     });
     let test = LinearImage::from_fn(w, h, |x, y| {
         if (10..16).contains(&x) && (8..14).contains(&y) {
             return [1.0, 0.2, 0.1];
         }
-        let r = [
-            x as f64 / 39.0,
-            y as f64 / 29.0,
-            0.25 + 0.5 * ((x * y) % 7) as f64 / 6.0,
-        ];
+        let r = [x as f64 / 39.0, y as f64 / 29.0, 0.25 + 0.5 * ((x * y) % 7) as f64 / 6.0];
         let wobble = 0.05 * (x as f64 * 0.7).sin() * (y as f64 * 0.3).cos();
         r.map(|c| (c + wobble).clamp(0.0, 1.0) as f32)
     });
@@ -75,11 +66,7 @@ fn hdr_pair() -> (LinearImage, LinearImage) {
 /// log2(x_max / f32::EPSILON).
 fn dark_pair() -> (LinearImage, LinearImage) {
     let reference = LinearImage::from_fn(32, 24, |x, y| {
-        if (8..20).contains(&x) && (8..16).contains(&y) {
-            [0.5, 1.5, 0.2]
-        } else {
-            [0.0; 3]
-        }
+        if (8..20).contains(&x) && (8..16).contains(&y) { [0.5, 1.5, 0.2] } else { [0.0; 3] }
     });
     let mut test = reference.clone();
     test.rgb[10 * 32 + 10] = [3.0; 3];
@@ -87,10 +74,7 @@ fn dark_pair() -> (LinearImage, LinearImage) {
 }
 
 fn close(got: f64, want: f64, tol: f64, what: &str) {
-    assert!(
-        (got - want).abs() <= tol,
-        "{what}: got {got}, NVIDIA's FLIP gives {want}"
-    );
+    assert!((got - want).abs() <= tol, "{what}: got {got}, NVIDIA's FLIP gives {want}");
 }
 
 #[test]
@@ -136,15 +120,9 @@ fn hdr_flip_on_black_background_matches_nvidia_reference() {
 fn identical_images_give_zero() {
     for (reference, _) in [ldr_pair(), hdr_pair(), dark_pair()] {
         let h = hdr_flip(&reference, &reference, &FlipParams::default()).unwrap();
-        assert!(
-            h.values.iter().all(|&v| v == 0.0),
-            "HDR-FLIP of an image with itself is not 0"
-        );
+        assert!(h.values.iter().all(|&v| v == 0.0), "HDR-FLIP of an image with itself is not 0");
         let l = ldr_flip(&reference, &reference, 67.0).unwrap();
-        assert!(
-            l.values.iter().all(|&v| v == 0.0),
-            "LDR-FLIP of an image with itself is not 0"
-        );
+        assert!(l.values.iter().all(|&v| v == 0.0), "LDR-FLIP of an image with itself is not 0");
     }
 }
 
@@ -157,24 +135,15 @@ fn grows_with_the_error() {
             let p = reference.pixel(x, y);
             // A disc that differs, so that features and colour both change.
             let inside = (x as f32 - 16.0).powi(2) + (y as f32 - 16.0).powi(2) < 64.0;
-            if inside {
-                [p[0] + step, p[1], p[2] + step]
-            } else {
-                p
-            }
+            if inside { [p[0] + step, p[1], p[2] + step] } else { p }
         });
         let ldr = ldr_flip(&test, &reference, 67.0).unwrap().mean();
-        let hdr = hdr_flip(&test, &reference, &FlipParams::default())
-            .unwrap()
-            .mean();
+        let hdr = hdr_flip(&test, &reference, &FlipParams::default()).unwrap().mean();
         assert!(
             ldr > last || (step == 0.0 && ldr == 0.0),
             "LDR-FLIP not increasing at step {step}: {ldr} after {last}"
         );
-        assert!(
-            hdr >= ldr * 0.5,
-            "HDR-FLIP suspiciously small at step {step}"
-        );
+        assert!(hdr >= ldr * 0.5, "HDR-FLIP suspiciously small at step {step}");
         assert!((0.0..=1.0).contains(&ldr) && (0.0..=1.0).contains(&hdr));
         last = ldr;
     }

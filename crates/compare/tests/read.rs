@@ -7,8 +7,7 @@ use std::path::Path;
 use common::{samples, write_exr_channels};
 use exr::prelude::*;
 use strahl_compare::{
-    CompareError, CompareOptions, LinearImage, ReadOptions, read_image, read_image_with,
-    srgb_to_linear,
+    CompareError, CompareOptions, LinearImage, ReadOptions, read_image, read_image_with, srgb_to_linear,
 };
 
 fn tmp() -> tempfile::TempDir {
@@ -17,13 +16,7 @@ fn tmp() -> tempfile::TempDir {
 
 /// Distinct values, some above 1 and some negative (linear EXR is not clamped).
 fn pattern(w: usize, h: usize) -> LinearImage {
-    LinearImage::from_fn(w, h, |x, y| {
-        [
-            x as f32 * 0.37 - 1.0,
-            y as f32 * 1.25 + 0.001,
-            (x * y) as f32 / 7.0,
-        ]
-    })
+    LinearImage::from_fn(w, h, |x, y| [x as f32 * 0.37 - 1.0, y as f32 * 1.25 + 0.001, (x * y) as f32 / 7.0])
 }
 
 fn alpha_of(w: usize, h: usize) -> Vec<f32> {
@@ -31,11 +24,7 @@ fn alpha_of(w: usize, h: usize) -> Vec<f32> {
 }
 
 fn rgb_channels(img: &LinearImage, half: bool) -> Vec<(&'static str, FlatSamples)> {
-    vec![
-        ("R", samples(img, 0, half)),
-        ("G", samples(img, 1, half)),
-        ("B", samples(img, 2, half)),
-    ]
+    vec![("R", samples(img, 0, half)), ("G", samples(img, 1, half)), ("B", samples(img, 2, half))]
 }
 
 #[test]
@@ -57,10 +46,7 @@ fn exr_half_rgba_rounds_like_half() {
     let img = pattern(9, 11);
     let alpha = alpha_of(9, 11);
     let mut ch = rgb_channels(&img, true);
-    ch.push((
-        "A",
-        FlatSamples::F16(alpha.iter().map(|&a| f16::from_f32(a)).collect()),
-    ));
+    ch.push(("A", FlatSamples::F16(alpha.iter().map(|&a| f16::from_f32(a)).collect())));
     write_exr_channels(&path, 9, 11, ch, Blocks::ScanLines);
     let got = read_image(&path).unwrap();
     for (g, w) in got.rgb.iter().zip(&img.rgb) {
@@ -68,11 +54,7 @@ fn exr_half_rgba_rounds_like_half() {
             assert_eq!(g[c], f16::from_f32(w[c]).to_f32());
         }
     }
-    assert_eq!(
-        got.alpha.unwrap(),
-        alpha,
-        "0, .25, .5, .75, 1 are exact in half"
-    );
+    assert_eq!(got.alpha.unwrap(), alpha, "0, .25, .5, .75, 1 are exact in half");
 }
 
 #[test]
@@ -93,10 +75,8 @@ fn exr_rows_are_top_first_whatever_the_line_order() {
     let dir = tmp();
     let path = dir.path().join("decreasing.exr");
     let img = pattern(6, 5);
-    let list: Vec<AnyChannel<FlatSamples>> = rgb_channels(&img, false)
-        .into_iter()
-        .map(|(n, s)| AnyChannel::new(n, s))
-        .collect();
+    let list: Vec<AnyChannel<FlatSamples>> =
+        rgb_channels(&img, false).into_iter().map(|(n, s)| AnyChannel::new(n, s)).collect();
     let layer = Layer::new(
         (6, 5),
         LayerAttributes::default(),
@@ -116,13 +96,7 @@ fn exr_y_only_is_grey() {
     let dir = tmp();
     let path = dir.path().join("y.exr");
     let y: Vec<f32> = (0..20).map(|i| i as f32 * 0.5).collect();
-    write_exr_channels(
-        &path,
-        5,
-        4,
-        vec![("Y", FlatSamples::F32(y.clone()))],
-        Blocks::ScanLines,
-    );
+    write_exr_channels(&path, 5, 4, vec![("Y", FlatSamples::F32(y.clone()))], Blocks::ScanLines);
     let got = read_image(&path).unwrap();
     assert_eq!(got.rgb, y.iter().map(|&v| [v, v, v]).collect::<Vec<_>>());
     assert_eq!(got.alpha, None);
@@ -149,10 +123,8 @@ fn write_two_parts(path: &Path, first: &str, second: &str) -> (LinearImage, Line
     let a = pattern(8, 6);
     let b = a.scaled(2.0);
     let layer = |name: &str, img: &LinearImage| {
-        let list: Vec<AnyChannel<FlatSamples>> = rgb_channels(img, false)
-            .into_iter()
-            .map(|(n, s)| AnyChannel::new(n, s))
-            .collect();
+        let list: Vec<AnyChannel<FlatSamples>> =
+            rgb_channels(img, false).into_iter().map(|(n, s)| AnyChannel::new(n, s)).collect();
         Layer::new(
             (8, 6),
             LayerAttributes::named(name),
@@ -178,24 +150,14 @@ fn exr_multi_part_picks_beauty_or_the_named_layer() {
     assert_eq!(info.layer.as_deref(), Some("beauty"));
     assert_eq!(info.layers, ["diffuse", "beauty"]);
 
-    let named = ReadOptions {
-        layer: Some("diffuse".into()),
-    };
+    let named = ReadOptions { layer: Some("diffuse".into()) };
     assert_eq!(read_image_with(&path, &named).unwrap().0, diffuse);
 
-    let missing = ReadOptions {
-        layer: Some("albedo".into()),
-    };
+    let missing = ReadOptions { layer: Some("albedo".into()) };
     let err = read_image_with(&path, &missing).unwrap_err();
-    assert!(
-        matches!(&err, CompareError::NoSuchLayer { available, .. } if available.len() == 2),
-        "{err}"
-    );
+    assert!(matches!(&err, CompareError::NoSuchLayer { available, .. } if available.len() == 2), "{err}");
     let msg = err.to_string();
-    assert!(
-        msg.contains("parts.exr") && msg.contains("diffuse") && msg.contains("beauty"),
-        "{msg}"
-    );
+    assert!(msg.contains("parts.exr") && msg.contains("diffuse") && msg.contains("beauty"), "{msg}");
 }
 
 #[test]
@@ -249,15 +211,8 @@ fn exr_two_combined_layers_are_ambiguous() {
     let err = read_image(&path).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, CompareError::AmbiguousLayers { .. }), "{msg}");
-    assert!(
-        msg.contains("two_views.exr")
-            && msg.contains("Left.Combined")
-            && msg.contains("Right.Combined"),
-        "{msg}"
-    );
-    let pick = ReadOptions {
-        layer: Some("Right.Combined".into()),
-    };
+    assert!(msg.contains("two_views.exr") && msg.contains("Left.Combined") && msg.contains("Right.Combined"), "{msg}");
+    let pick = ReadOptions { layer: Some("Right.Combined".into()) };
     assert_eq!(read_image_with(&path, &pick).unwrap().0.rgb, img.rgb);
 }
 
@@ -270,10 +225,7 @@ fn exr_without_blue_is_an_error_naming_the_file() {
         &path,
         3,
         3,
-        vec![
-            ("R", samples(&img, 0, false)),
-            ("G", samples(&img, 1, false)),
-        ],
+        vec![("R", samples(&img, 0, false)), ("G", samples(&img, 1, false))],
         Blocks::ScanLines,
     );
     let err = read_image(&path).unwrap_err();
@@ -343,13 +295,7 @@ fn not_an_image_and_missing_file_name_the_file() {
 
     let truncated = dir.path().join("cut.exr");
     let good = dir.path().join("good.exr");
-    write_exr_channels(
-        &good,
-        8,
-        8,
-        rgb_channels(&pattern(8, 8), false),
-        Blocks::ScanLines,
-    );
+    write_exr_channels(&good, 8, 8, rgb_channels(&pattern(8, 8), false), Blocks::ScanLines);
     let bytes = std::fs::read(&good).unwrap();
     std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
     let err = read_image(&truncated).unwrap_err();
@@ -360,27 +306,12 @@ fn not_an_image_and_missing_file_name_the_file() {
 fn different_sizes_are_an_error_naming_both_files() {
     let dir = tmp();
     let (a, b) = (dir.path().join("small.exr"), dir.path().join("large.exr"));
-    write_exr_channels(
-        &a,
-        4,
-        4,
-        rgb_channels(&pattern(4, 4), false),
-        Blocks::ScanLines,
-    );
-    write_exr_channels(
-        &b,
-        5,
-        4,
-        rgb_channels(&pattern(5, 4), false),
-        Blocks::ScanLines,
-    );
+    write_exr_channels(&a, 4, 4, rgb_channels(&pattern(4, 4), false), Blocks::ScanLines);
+    write_exr_channels(&b, 5, 4, rgb_channels(&pattern(5, 4), false), Blocks::ScanLines);
     let err = strahl_compare::compare_files(&a, &b, &CompareOptions::default()).unwrap_err();
     let msg = err.to_string();
     assert!(
-        msg.contains("small.exr")
-            && msg.contains("large.exr")
-            && msg.contains("4x4")
-            && msg.contains("5x4"),
+        msg.contains("small.exr") && msg.contains("large.exr") && msg.contains("4x4") && msg.contains("5x4"),
         "{msg}"
     );
 }

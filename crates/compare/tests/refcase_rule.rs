@@ -33,42 +33,22 @@ fn with_bad_pixels(base: &LinearImage, count: usize) -> LinearImage {
 /// A black image with a `bw` × `bh` block of grey at (40, 20).
 fn block(bw: usize, bh: usize, dx: usize) -> LinearImage {
     LinearImage::from_fn(W, H, |x, y| {
-        if (40 + dx..40 + dx + bw).contains(&x) && (20..20 + bh).contains(&y) {
-            [0.8; 3]
-        } else {
-            [0.0; 3]
-        }
+        if (40 + dx..40 + dx + bw).contains(&x) && (20..20 + bh).contains(&y) { [0.8; 3] } else { [0.0; 3] }
     })
 }
 
 #[test]
 fn nine_interior_bad_pixels_pass_ten_fail() {
     let reference = flat();
-    let nine = refcase_verdict(
-        &with_bad_pixels(&reference, 9),
-        &reference,
-        &oracle_tol(),
-        None,
-    )
-    .unwrap();
+    let nine = refcase_verdict(&with_bad_pixels(&reference, 9), &reference, &oracle_tol(), None).unwrap();
     assert!(nine.passed, "{:?}", nine.failures);
     assert_eq!((nine.bad, nine.bad_interior), (9, 9));
 
-    let ten = refcase_verdict(
-        &with_bad_pixels(&reference, 10),
-        &reference,
-        &oracle_tol(),
-        None,
-    )
-    .unwrap();
+    let ten = refcase_verdict(&with_bad_pixels(&reference, 10), &reference, &oracle_tol(), None).unwrap();
     assert!(!ten.passed);
     assert_eq!((ten.bad, ten.bad_interior), (10, 10));
     assert_eq!(ten.failures.len(), 1, "{:?}", ten.failures);
-    assert!(
-        ten.failures[0].contains("away from edges"),
-        "{:?}",
-        ten.failures
-    );
+    assert!(ten.failures[0].contains("away from edges"), "{:?}", ten.failures);
     // The bad pixels are left out of the RMSE.
     assert!(ten.rmse < 1e-7, "{}", ten.rmse);
 }
@@ -88,16 +68,11 @@ fn too_many_edge_pixels_fail() {
     let ok = refcase_verdict(&block(20, 48, 1), &block(20, 48, 0), &oracle_tol(), None).unwrap();
     assert!(ok.passed, "{:?}", ok.failures);
     assert_eq!(ok.bad, 96);
-    let too_many =
-        refcase_verdict(&block(20, 49, 1), &block(20, 49, 0), &oracle_tol(), None).unwrap();
+    let too_many = refcase_verdict(&block(20, 49, 1), &block(20, 49, 0), &oracle_tol(), None).unwrap();
     assert!(!too_many.passed);
     assert_eq!((too_many.bad, too_many.bad_interior), (98, 0));
     assert_eq!(too_many.failures.len(), 1);
-    assert!(
-        too_many.failures[0].contains("98 bad pixels"),
-        "{:?}",
-        too_many.failures
-    );
+    assert!(too_many.failures[0].contains("98 bad pixels"), "{:?}", too_many.failures);
 }
 
 #[test]
@@ -132,11 +107,7 @@ fn alpha_rule() {
     let v = refcase_verdict(&test, &reference, &oracle_tol(), Some(&reference)).unwrap();
     assert!(!v.passed);
     assert_eq!(v.alpha_mismatch, None);
-    assert!(
-        v.failures.iter().any(|f| f.contains("no alpha")),
-        "{:?}",
-        v.failures
-    );
+    assert!(v.failures.iter().any(|f| f.contains("no alpha")), "{:?}", v.failures);
 
     // 96 differing pixels (0.5 %) pass, 97 do not; 0.0005 apart counts as equal.
     let with_alpha = |wrong: usize| {
@@ -152,8 +123,7 @@ fn alpha_rule() {
     let ok = refcase_verdict(&with_alpha(96), &reference, &oracle_tol(), Some(&reference)).unwrap();
     assert!(ok.passed, "{:?}", ok.failures);
     assert_eq!(ok.alpha_mismatch, Some(96));
-    let bad =
-        refcase_verdict(&with_alpha(97), &reference, &oracle_tol(), Some(&reference)).unwrap();
+    let bad = refcase_verdict(&with_alpha(97), &reference, &oracle_tol(), Some(&reference)).unwrap();
     assert!(!bad.passed);
     assert_eq!(bad.alpha_mismatch, Some(97));
 
@@ -164,13 +134,9 @@ fn alpha_rule() {
 
 #[test]
 fn sizes_must_match() {
-    let err = refcase_verdict(
-        &common::constant(4, 4, [0.0; 3]),
-        &common::constant(4, 5, [0.0; 3]),
-        &oracle_tol(),
-        None,
-    )
-    .unwrap_err();
+    let err =
+        refcase_verdict(&common::constant(4, 4, [0.0; 3]), &common::constant(4, 5, [0.0; 3]), &oracle_tol(), None)
+            .unwrap_err();
     assert!(matches!(err, CompareError::SizeMismatch { .. }));
     assert!(err.to_string().contains("4x4") && err.to_string().contains("4x5"));
 }

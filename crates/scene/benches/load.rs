@@ -33,7 +33,9 @@ fn load(c: &mut Criterion) {
             eprintln!("note: {} is absent; skipped", path.display());
             continue;
         }
-        group.bench_function(name, |b| b.iter(|| black_box(strahl_scene::load(&path, &options).expect("the asset loads"))));
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(strahl_scene::load(&path, &options).expect("the asset loads")))
+        });
     }
     group.finish();
 }

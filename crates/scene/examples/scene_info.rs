@@ -10,7 +10,11 @@ fn main() -> std::process::ExitCode {
         return std::process::ExitCode::from(2);
     };
     let options = strahl_scene::LoadOptions {
-        light_units: if args.iter().any(|a| a == "--raw") { strahl_scene::LightUnits::Raw } else { strahl_scene::LightUnits::Photometric },
+        light_units: if args.iter().any(|a| a == "--raw") {
+            strahl_scene::LightUnits::Raw
+        } else {
+            strahl_scene::LightUnits::Photometric
+        },
         headlight: !args.iter().any(|a| a == "--no-headlight"),
         ..Default::default()
     };

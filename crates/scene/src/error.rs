@@ -23,7 +23,9 @@ impl LoadError {
     /// The scene file the error is about.
     pub fn path(&self) -> &std::path::Path {
         match self {
-            LoadError::Io { path, .. } | LoadError::UnsupportedExtension { path, .. } | LoadError::Invalid { path, .. } => path,
+            LoadError::Io { path, .. }
+            | LoadError::UnsupportedExtension { path, .. }
+            | LoadError::Invalid { path, .. } => path,
         }
     }
 

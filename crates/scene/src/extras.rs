@@ -54,7 +54,8 @@ pub(crate) fn material_overrides(raw: Option<&str>, owner: &str) -> Result<(Mate
 /// `[r, g, b]`: three finite numbers ≥ 0.
 fn color(map: &Map<String, Value>, key: &str, owner: &str) -> Result<Option<Vec3>, String> {
     let Some(value) = map.get(key) else { return Ok(None) };
-    let wrong = || format!("{owner}: extras key \"{key}\" must be [r, g, b] of finite numbers >= 0, not {}", show(value));
+    let wrong =
+        || format!("{owner}: extras key \"{key}\" must be [r, g, b] of finite numbers >= 0, not {}", show(value));
     let Value::Array(items) = value else { return Err(wrong()) };
     if items.len() != 3 {
         return Err(wrong());
@@ -83,15 +84,16 @@ fn non_negative(map: &Map<String, Value>, key: &str, owner: &str) -> Result<Opti
 /// ("Diffuse", "const_att") are almost certainly meant as one; say so
 /// instead of ignoring them silently.
 fn near_misses(map: &Map<String, Value>, known: &[&str], owner: &str) -> Vec<String> {
-    let fold = |s: &str| s.chars().filter(|c| *c != '_' && *c != '-' && *c != ' ').flat_map(char::to_lowercase).collect::<String>();
+    let fold = |s: &str| {
+        s.chars().filter(|c| *c != '_' && *c != '-' && *c != ' ').flat_map(char::to_lowercase).collect::<String>()
+    };
     map.keys()
         .filter(|k| !known.contains(&k.as_str()))
         .filter_map(|k| {
             let folded = fold(k);
-            known
-                .iter()
-                .find(|want| fold(want) == folded)
-                .map(|want| format!("{owner}: extras key \"{k}\" is not read (keys are case-sensitive); did you mean \"{want}\"?"))
+            known.iter().find(|want| fold(want) == folded).map(|want| {
+                format!("{owner}: extras key \"{k}\" is not read (keys are case-sensitive); did you mean \"{want}\"?")
+            })
         })
         .collect()
 }

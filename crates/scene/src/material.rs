@@ -94,7 +94,8 @@ impl Material {
     /// `vertex_color` (white when the primitive has none): the color
     /// multiplies b before the mapping; overridden terms stay as given.
     pub fn phong(&self, vertex_color: Vec3) -> Phong {
-        let own = Phong { ambient: self.ambient, diffuse: self.diffuse, specular: self.specular, shininess: self.shininess };
+        let own =
+            Phong { ambient: self.ambient, diffuse: self.diffuse, specular: self.specular, shininess: self.shininess };
         if vertex_color == Vec3::ONE {
             return own;
         }
@@ -182,7 +183,8 @@ mod tests {
     fn overrides_replace_whole_and_set_flags() {
         let mut m = Material::from_pbr("m", Vec3::new(0.5, 0.5, 0.5), 0.0, 0.5);
         let before = m.clone();
-        MaterialOverrides { diffuse: Some(Vec3::new(1.0, 0.0, 0.0)), shininess: Some(8.0), ..Default::default() }.apply(&mut m);
+        MaterialOverrides { diffuse: Some(Vec3::new(1.0, 0.0, 0.0)), shininess: Some(8.0), ..Default::default() }
+            .apply(&mut m);
         assert_eq!(m.diffuse, Vec3::new(1.0, 0.0, 0.0));
         assert!(m.diffuse_override && !m.ambient_override && !m.specular_override);
         assert_eq!(m.ambient, before.ambient);

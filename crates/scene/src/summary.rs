@@ -164,22 +164,28 @@ pub fn summary(scene: &Scene) -> SceneSummary {
                     ("specular", m.specular_override),
                     ("shininess", m.shininess != m.pbr_shininess),
                 ]
-                    .into_iter()
-                    .filter_map(|(k, on)| on.then_some(k))
-                    .collect(),
+                .into_iter()
+                .filter_map(|(k, on)| on.then_some(k))
+                .collect(),
                 texture: m.texture.as_ref().map(texture_ref),
                 emissive: a3(m.emissive),
                 emissive_texture: m.emissive_texture.as_ref().map(texture_ref),
             })
             .collect(),
-        textures: scene.textures.iter().map(|t| TextureSummary { name: t.name.clone(), width: t.width, height: t.height }).collect(),
+        textures: scene
+            .textures
+            .iter()
+            .map(|t| TextureSummary { name: t.name.clone(), width: t.width, height: t.height })
+            .collect(),
         cameras: scene
             .cameras
             .iter()
             .enumerate()
             .map(|(i, c)| {
                 let (projection, yfov, aspect, xmag, ymag) = match c.projection {
-                    Projection::Perspective { yfov, aspect_ratio } => ("perspective", Some(yfov.to_degrees()), aspect_ratio, None, None),
+                    Projection::Perspective { yfov, aspect_ratio } => {
+                        ("perspective", Some(yfov.to_degrees()), aspect_ratio, None, None)
+                    }
                     Projection::Orthographic { xmag, ymag } => ("orthographic", None, None, Some(xmag), Some(ymag)),
                 };
                 CameraSummary {

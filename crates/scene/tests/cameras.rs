@@ -91,8 +91,14 @@ fn bad_projections_are_errors() {
         (perspective("c", 0.0), "yfov"),
         (perspective("c", -1.0), "yfov"),
         (perspective("c", std::f32::consts::PI), "yfov"),
-        (json!({ "name": "c", "type": "perspective", "perspective": { "yfov": 0.5, "znear": 0.1, "aspectRatio": 0.0 } }), "aspectRatio"),
-        (json!({ "name": "c", "type": "orthographic", "orthographic": { "xmag": 0.0, "ymag": 1.0, "znear": 0.1, "zfar": 2.0 } }), "xmag"),
+        (
+            json!({ "name": "c", "type": "perspective", "perspective": { "yfov": 0.5, "znear": 0.1, "aspectRatio": 0.0 } }),
+            "aspectRatio",
+        ),
+        (
+            json!({ "name": "c", "type": "orthographic", "orthographic": { "xmag": 0.0, "ymag": 1.0, "znear": 0.1, "zfar": 2.0 } }),
+            "xmag",
+        ),
         (json!({ "name": "c", "type": "orthographic", "perspective": { "yfov": 0.5, "znear": 0.1 } }), "orthographic"),
     ] {
         let mut g = Gltf::new();

@@ -24,7 +24,8 @@ fn two_scenes(default: Option<usize>) -> Gltf {
 
 #[test]
 fn scene_option_then_default_scene_then_scene_0() {
-    let tris = |g: &Gltf, scene: Option<usize>| g.load(&LoadOptions { scene, ..defaults() }).map(|s| s.triangle_count());
+    let tris =
+        |g: &Gltf, scene: Option<usize>| g.load(&LoadOptions { scene, ..defaults() }).map(|s| s.triangle_count());
     let with_default = two_scenes(Some(1));
     assert_eq!(tris(&with_default, None).unwrap(), 2);
     assert_eq!(tris(&with_default, Some(0)).unwrap(), 1);
@@ -82,7 +83,9 @@ fn optional_unsupported_extensions_warn_once_each() {
     let m = triangle(&mut g);
     let n = g.node(json!({ "mesh": m }));
     g.scene(&[n]);
-    for ext in ["KHR_lights_punctual", "KHR_texture_transform", "KHR_materials_emissive_strength", "EXT_mesh_gpu_instancing"] {
+    for ext in
+        ["KHR_lights_punctual", "KHR_texture_transform", "KHR_materials_emissive_strength", "EXT_mesh_gpu_instancing"]
+    {
         g.require_extension(ext);
     }
     let scene = g.load_default();
@@ -97,7 +100,11 @@ fn required_pbr_refinements_load_with_a_warning() {
     g.scene(&[n]);
     g.require_extension("KHR_materials_iridescence");
     let scene = g.load_default();
-    assert!(scene.warnings.iter().any(|w| w.contains("KHR_materials_iridescence") && w.contains("ignored")), "{:?}", scene.warnings);
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("KHR_materials_iridescence") && w.contains("ignored")),
+        "{:?}",
+        scene.warnings
+    );
 }
 
 #[test]
@@ -134,7 +141,10 @@ fn summary_reports_counts_lights_materials_cameras_and_warnings() {
     let scene = g.load_default();
     let s = strahl_scene::summary(&scene);
     assert_eq!(s.counts.triangles, 1);
-    assert_eq!((s.counts.lights, s.counts.materials, s.counts.cameras, s.counts.nodes, s.counts.meshes), (1, 1, 1, 2, 1));
+    assert_eq!(
+        (s.counts.lights, s.counts.materials, s.counts.cameras, s.counts.nodes, s.counts.meshes),
+        (1, 1, 1, 2, 1)
+    );
     assert_eq!(s.lights[0].kind, "spot");
     assert_eq!(s.lights[0].inner_cone, s.lights[0].outer_cone);
     assert_eq!(s.materials[0].overridden, vec!["diffuse"]);
@@ -145,7 +155,16 @@ fn summary_reports_counts_lights_materials_cameras_and_warnings() {
     assert_eq!(j["counts"]["triangles"], json!(1));
     assert!(j["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("VENDOR_magic")));
     let text = s.to_string();
-    for want in ["triangles 1", "spot 'Spot'", "c2 1", "cone inner", "'Red'", "from extras: diffuse", "(automatic)", "VENDOR_magic"] {
+    for want in [
+        "triangles 1",
+        "spot 'Spot'",
+        "c2 1",
+        "cone inner",
+        "'Red'",
+        "from extras: diffuse",
+        "(automatic)",
+        "VENDOR_magic",
+    ] {
         assert!(text.contains(want), "missing {want:?} in:\n{text}");
     }
 }
@@ -156,7 +175,8 @@ fn summary_reports_counts_lights_materials_cameras_and_warnings() {
 fn memory_limit_counts_every_drawn_triangle() {
     let mut g = Gltf::new();
     let m = triangle(&mut g);
-    let nodes: Vec<usize> = (0..10).map(|i| g.node(json!({ "mesh": m, "translation": [i as f32, 0.0, 0.0] }))).collect();
+    let nodes: Vec<usize> =
+        (0..10).map(|i| g.node(json!({ "mesh": m, "translation": [i as f32, 0.0, 0.0] }))).collect();
     g.scene(&nodes);
     let per = strahl_scene::BYTES_PER_TRIANGLE;
     let e = g.load(&LoadOptions { max_memory: Some(9 * per), ..defaults() }).unwrap_err().to_string();

@@ -148,7 +148,8 @@ fn sparse_accessors_substitute_values() {
     let iv = g.view(&idx_bytes, None);
     let vv = g.view(&val_bytes, None);
     let mut sparse = g.json["accessors"][base].clone();
-    sparse["sparse"] = json!({ "count": 1, "indices": { "bufferView": iv, "componentType": USHORT }, "values": { "bufferView": vv } });
+    sparse["sparse"] =
+        json!({ "count": 1, "indices": { "bufferView": iv, "componentType": USHORT }, "values": { "bufferView": vv } });
     sparse["max"] = json!([5, 1, 0]);
     let a = g.push("accessors", sparse);
     // Sparse without a bufferView: zeros except the substituted element.
@@ -187,7 +188,10 @@ fn textured(g: &mut Gltf, uv_attr: &str, uv_accessor: usize, set: u32) -> usize 
     let png = common::png_rgb(1, 1, |_, _| [255, 255, 255]);
     let img = g.image_png(&png);
     let tex = g.texture(img, None);
-    let mat = g.push("materials", json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": tex, "texCoord": set } } }));
+    let mat = g.push(
+        "materials",
+        json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": tex, "texCoord": set } } }),
+    );
     let pos = g.vec3s(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
     g.mesh(json!({ "attributes": { "POSITION": pos, uv_attr: uv_accessor }, "material": mat }))
 }
@@ -267,7 +271,10 @@ fn index_past_vertex_count_is_an_error_naming_the_primitive() {
     let mut g = Gltf::new();
     let pos = g.vec3s(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
     let idx = g.indices_u16(&[0, 1, 3]);
-    let m = g.push("meshes", json!({ "name": "Broken", "primitives": [{ "attributes": { "POSITION": pos }, "indices": idx }] }));
+    let m = g.push(
+        "meshes",
+        json!({ "name": "Broken", "primitives": [{ "attributes": { "POSITION": pos }, "indices": idx }] }),
+    );
     let n = g.node(json!({ "mesh": m }));
     g.scene(&[n]);
     let e = g.load(&defaults()).unwrap_err().to_string();
@@ -367,7 +374,9 @@ fn gpu_instancing_expands_world_times_instance() {
 fn gpu_instancing_with_bad_accessor_is_an_error() {
     let mut g = Gltf::new();
     let mesh = triangle(&mut g);
-    let node = g.node(json!({ "mesh": mesh, "extensions": { "EXT_mesh_gpu_instancing": { "attributes": { "TRANSLATION": 99 } } } }));
+    let node = g.node(
+        json!({ "mesh": mesh, "extensions": { "EXT_mesh_gpu_instancing": { "attributes": { "TRANSLATION": 99 } } } }),
+    );
     g.scene(&[node]);
     let e = g.load(&defaults()).unwrap_err().to_string();
     assert!(e.contains("EXT_mesh_gpu_instancing") && e.contains("TRANSLATION"), "{e}");
@@ -397,7 +406,9 @@ fn glb_and_external_bin_load_the_same_triangles() {
     g.scene(&[n]);
     let embedded = g.load_default();
 
-    let glb = strahl_scene::load_bytes(&g.to_glb(), std::path::Path::new("t.glb"), std::path::Path::new("."), &defaults()).unwrap();
+    let glb =
+        strahl_scene::load_bytes(&g.to_glb(), std::path::Path::new("t.glb"), std::path::Path::new("."), &defaults())
+            .unwrap();
     assert_eq!(glb.positions, embedded.positions);
 
     let dir = tempfile::tempdir().unwrap();
@@ -423,7 +434,9 @@ fn malformed_containers_are_clean_errors() {
     let n = g.node(json!({ "mesh": mesh }));
     g.scene(&[n]);
     let glb = g.to_glb();
-    let load = |bytes: &[u8]| strahl_scene::load_bytes(bytes, std::path::Path::new("bad.glb"), std::path::Path::new("."), &defaults());
+    let load = |bytes: &[u8]| {
+        strahl_scene::load_bytes(bytes, std::path::Path::new("bad.glb"), std::path::Path::new("."), &defaults())
+    };
     for cut in [3, 12, 16, 20, 40, glb.len() - 5] {
         let e = load(&glb[..cut]).unwrap_err().to_string();
         assert!(e.starts_with("bad.glb: ") && !e.contains('\n'), "cut {cut}: {e}");

@@ -94,7 +94,10 @@ fn spot_defaults_and_inner_equal_outer() {
     let LightKind::Spot { inner_cone, outer_cone, .. } = only_light(&scene).kind else { panic!() };
     assert_eq!((inner_cone, outer_cone), (0.0, std::f32::consts::FRAC_PI_4));
     // inner = outer (as Blender writes it) is legal.
-    let g = scene_with_light(json!({ "type": "spot", "spot": { "innerConeAngle": 0.3, "outerConeAngle": 0.3 } }), json!({}));
+    let g = scene_with_light(
+        json!({ "type": "spot", "spot": { "innerConeAngle": 0.3, "outerConeAngle": 0.3 } }),
+        json!({}),
+    );
     let scene = g.load_default();
     let LightKind::Spot { inner_cone, outer_cone, .. } = only_light(&scene).kind else { panic!() };
     assert_eq!(inner_cone, outer_cone);
@@ -103,7 +106,10 @@ fn spot_defaults_and_inner_equal_outer() {
 #[test]
 fn invalid_lights_are_errors_naming_them() {
     for (light, what) in [
-        (json!({ "type": "spot", "name": "S", "spot": { "innerConeAngle": 0.5, "outerConeAngle": 0.3 } }), "innerConeAngle"),
+        (
+            json!({ "type": "spot", "name": "S", "spot": { "innerConeAngle": 0.5, "outerConeAngle": 0.3 } }),
+            "innerConeAngle",
+        ),
         (json!({ "type": "spot", "name": "S", "spot": { "outerConeAngle": 2.0 } }), "cone"),
         (json!({ "type": "point", "name": "S", "intensity": -1.0 }), "intensity"),
         (json!({ "type": "point", "name": "S", "range": 0.0 }), "range"),
@@ -134,7 +140,8 @@ fn extras_with_wrong_types_on_lights_and_nodes_are_errors() {
     let g = scene_with_light(json!({ "type": "point", "name": "L", "extras": { "quadAtt": "lots" } }), json!({}));
     let e = g.load(&defaults()).unwrap_err().to_string();
     assert!(e.contains("light 0 'L'") && e.contains("\"quadAtt\""), "{e}");
-    let g = scene_with_light(json!({ "type": "point", "name": "L" }), json!({ "name": "N", "extras": { "specular": 3 } }));
+    let g =
+        scene_with_light(json!({ "type": "point", "name": "L" }), json!({ "name": "N", "extras": { "specular": 3 } }));
     let e = g.load(&defaults()).unwrap_err().to_string();
     assert!(e.contains("node 0 'N'") && e.contains("\"specular\""), "{e}");
 }

@@ -101,7 +101,11 @@ fn misspelt_extras_keys_warn() {
     let g = with_material(json!({ "extras": { "Diffuse": [1, 0, 0] } }));
     let scene = g.load_default();
     assert!(!scene.materials[0].diffuse_override);
-    assert!(scene.warnings.iter().any(|w| w.contains("\"Diffuse\"") && w.contains("\"diffuse\"")), "{:?}", scene.warnings);
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("\"Diffuse\"") && w.contains("\"diffuse\"")),
+        "{:?}",
+        scene.warnings
+    );
 }
 
 #[test]
@@ -125,7 +129,11 @@ fn emissive_factor_times_strength_and_its_texture() {
     // The emissive texture reads TEXCOORD_1; no base color texture, so no base uvs.
     assert!(scene.base_uvs.is_empty());
     assert_eq!(scene.emissive_uvs, vec![[Vec2::splat(0.5); 3]]);
-    assert!(scene.warnings.is_empty() || scene.warnings.iter().all(|w| !w.contains("emissive")), "{:?}", scene.warnings);
+    assert!(
+        scene.warnings.is_empty() || scene.warnings.iter().all(|w| !w.contains("emissive")),
+        "{:?}",
+        scene.warnings
+    );
 }
 
 #[test]
@@ -168,7 +176,10 @@ fn default_sampler_is_repeat_linear_and_uvs_follow_texcoord() {
     one_triangle(&mut g);
     let scene = g.load_default();
     let t = scene.materials[0].texture.unwrap();
-    assert_eq!((t.sampler.wrap_s, t.sampler.wrap_t, t.sampler.mag_filter), (Wrap::Repeat, Wrap::Repeat, Filter::Linear));
+    assert_eq!(
+        (t.sampler.wrap_s, t.sampler.wrap_t, t.sampler.mag_filter),
+        (Wrap::Repeat, Wrap::Repeat, Filter::Linear)
+    );
     assert_eq!(t.transform, glam::Affine2::IDENTITY);
     assert_eq!(scene.base_uvs, vec![[Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]]);
 }
@@ -258,17 +269,26 @@ fn absurd_image_sizes_are_refused_before_decoding() {
 #[test]
 fn sixteen_bit_and_grey_images_become_8_bit_rgb() {
     let mut png16 = Vec::new();
-    let img16 = image::ImageBuffer::<image::Rgb<u16>, _>::from_fn(2, 1, |x, _| image::Rgb([if x == 0 { 65535 } else { 0 }, 32896, 0]));
-    image::DynamicImage::ImageRgb16(img16).write_to(&mut std::io::Cursor::new(&mut png16), image::ImageFormat::Png).unwrap();
+    let img16 = image::ImageBuffer::<image::Rgb<u16>, _>::from_fn(2, 1, |x, _| {
+        image::Rgb([if x == 0 { 65535 } else { 0 }, 32896, 0])
+    });
+    image::DynamicImage::ImageRgb16(img16)
+        .write_to(&mut std::io::Cursor::new(&mut png16), image::ImageFormat::Png)
+        .unwrap();
     let mut grey = Vec::new();
     let imgl = image::GrayImage::from_fn(1, 2, |_, y| image::Luma([if y == 0 { 200 } else { 50 }]));
-    image::DynamicImage::ImageLuma8(imgl).write_to(&mut std::io::Cursor::new(&mut grey), image::ImageFormat::Png).unwrap();
+    image::DynamicImage::ImageLuma8(imgl)
+        .write_to(&mut std::io::Cursor::new(&mut grey), image::ImageFormat::Png)
+        .unwrap();
     let mut g = Gltf::new();
     let a = g.image_png(&png16);
     let b = g.image_png(&grey);
     let ta = g.texture(a, None);
     let tb = g.texture(b, None);
-    g.push("materials", json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": ta } }, "emissiveTexture": { "index": tb } }));
+    g.push(
+        "materials",
+        json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": ta } }, "emissiveTexture": { "index": tb } }),
+    );
     one_triangle(&mut g);
     let scene = g.load_default();
     assert_eq!(scene.textures[0].texels, vec![[255, 128, 0], [0, 128, 0]]);
@@ -289,8 +309,10 @@ fn missing_texcoord_set_gives_zero_uvs_and_a_warning() {
 
 #[test]
 fn vertex_color_multiplies_base_color_but_not_overrides() {
-    let g = with_material(json!({ "pbrMetallicRoughness": { "baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0 },
-        "extras": { "ambient": [0.1, 0.1, 0.1] } }));
+    let g = with_material(
+        json!({ "pbrMetallicRoughness": { "baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0 },
+        "extras": { "ambient": [0.1, 0.1, 0.1] } }),
+    );
     let m = &g.load_default().materials[0];
     let p = m.phong(Vec3::new(1.0, 0.0, 0.0));
     assert_close!(p.diffuse, Vec3::new(0.5, 0.0, 0.0) / PI);

@@ -20,7 +20,8 @@ fn everything() -> Gltf {
     let iv = g.view(&1u16.to_le_bytes(), None);
     let vv = g.view(&[0u8; 12], None);
     let mut sparse = g.json["accessors"][pos].clone();
-    sparse["sparse"] = json!({ "count": 1, "indices": { "bufferView": iv, "componentType": USHORT }, "values": { "bufferView": vv } });
+    sparse["sparse"] =
+        json!({ "count": 1, "indices": { "bufferView": iv, "componentType": USHORT }, "values": { "bufferView": vv } });
     let sp = g.push("accessors", sparse);
     let img = g.image_png(&png_rgb(2, 2, |x, y| [x as u8, y as u8, 0]));
     let tex = g.texture(img, Some(json!({ "wrapS": 33071, "magFilter": 9728 })));
@@ -42,7 +43,10 @@ fn everything() -> Gltf {
     );
     let t = g.vec3s(&[[0.0, 0.0, 0.0], [3.0, 0.0, 0.0]]);
     let light = g.light(json!({ "type": "spot", "name": "S", "intensity": 100, "range": 9, "spot": { "innerConeAngle": 0.1, "outerConeAngle": 0.5 }, "extras": { "constAtt": 1 } }));
-    g.push("cameras", json!({ "type": "perspective", "perspective": { "yfov": 0.8, "znear": 0.1, "aspectRatio": 1.5 } }));
+    g.push(
+        "cameras",
+        json!({ "type": "perspective", "perspective": { "yfov": 0.8, "znear": 0.1, "aspectRatio": 1.5 } }),
+    );
     let a = g.node(
         json!({ "mesh": mesh, "scale": [-1, 2, 1], "extensions": { "EXT_mesh_gpu_instancing": { "attributes": { "TRANSLATION": t } } } }),
     );
@@ -106,8 +110,9 @@ fn pointer(path: &[Value]) -> String {
 }
 
 fn check(bytes: &[u8], what: &str) {
-    let result =
-        std::panic::catch_unwind(|| strahl_scene::load_bytes(bytes, Path::new("fuzz.glb"), Path::new("/nonexistent"), &defaults()));
+    let result = std::panic::catch_unwind(|| {
+        strahl_scene::load_bytes(bytes, Path::new("fuzz.glb"), Path::new("/nonexistent"), &defaults())
+    });
     match result {
         Ok(Ok(_)) => {}
         Ok(Err(e)) => {

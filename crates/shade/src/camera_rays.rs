@@ -27,7 +27,14 @@ impl CameraRays {
             }
             Projection::Orthographic { xmag, ymag } => (xmag, ymag),
         };
-        CameraRays { world_from_camera: camera.world_from_camera, projection: camera.projection, width: w, height: h, half_x, half_y }
+        CameraRays {
+            world_from_camera: camera.world_from_camera,
+            projection: camera.projection,
+            width: w,
+            height: h,
+            half_x,
+            half_y,
+        }
     }
 
     /// The ray through pixel (i, j) — i from the left, j from the top — at

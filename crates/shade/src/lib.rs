@@ -21,8 +21,8 @@ mod texture_sample;
 
 pub use camera_rays::CameraRays;
 pub use film::Film;
-pub use lighting::{attenuation, light_factor, phong_terms, range_window, spot_falloff, LightSample};
-pub use render::{render, RayCounts, Renderer};
+pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_window, spot_falloff};
+pub use render::{RayCounts, Renderer, render};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
-pub use texture_sample::{srgb_to_linear, TexelDecode};
+pub use texture_sample::{TexelDecode, srgb_to_linear};

@@ -3,12 +3,12 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use strahl_accel::{offset_ray_origin, Bvh, Hit, Ray};
+use strahl_accel::{Bvh, Hit, Ray, offset_ray_origin};
 use strahl_scene::Scene;
 
-use crate::lighting::{light_factor, phong_terms, LightSample};
+use crate::lighting::{LightSample, light_factor, phong_terms};
 use crate::texture_sample::TexelDecode;
-use crate::{pixel_samples, CameraRays, Film, RenderSettings, TextureDecode};
+use crate::{CameraRays, Film, RenderSettings, TextureDecode, pixel_samples};
 
 /// How many rays a render traced.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -20,7 +20,12 @@ pub struct RayCounts {
 /// Renders `scene` through its active camera. `progress(rows_done, rows)`
 /// is called from worker threads as rows finish. The film is the same bits
 /// whatever rayon pool it runs in.
-pub fn render(scene: &Scene, bvh: &Bvh, settings: &RenderSettings, progress: &(dyn Fn(usize, usize) + Sync)) -> (Film, RayCounts) {
+pub fn render(
+    scene: &Scene,
+    bvh: &Bvh,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> (Film, RayCounts) {
     let renderer = Renderer::new(scene, bvh, settings);
     let (w, h) = (settings.width as usize, settings.height as usize);
     let mut pixels = vec![[0.0f32; 4]; w * h];

@@ -69,7 +69,8 @@ mod tests {
             assert_eq!(a, b);
             assert_eq!(a.len(), spp as usize);
             let (rows, cols) = strata(spp);
-            let mut cells: Vec<_> = a.iter().map(|(u, v)| ((u * cols as f32) as u32, (v * rows as f32) as u32)).collect();
+            let mut cells: Vec<_> =
+                a.iter().map(|(u, v)| ((u * cols as f32) as u32, (v * rows as f32) as u32)).collect();
             cells.sort();
             cells.dedup();
             assert_eq!(cells.len(), spp as usize, "every stratum gets one sample (spp {spp})");

@@ -100,12 +100,7 @@ mod tests {
     /// 4 × 2 texels with distinct red values 0, 10, …, 70 (raw decode keeps
     /// them as /255).
     fn strip() -> Texture {
-        Texture {
-            name: "t".into(),
-            width: 4,
-            height: 2,
-            texels: (0..8).map(|i| [i as u8 * 10, 0, 255]).collect(),
-        }
+        Texture { name: "t".into(), width: 4, height: 2, texels: (0..8).map(|i| [i as u8 * 10, 0, 255]).collect() }
     }
 
     fn tex_ref(wrap_s: Wrap, filter: Filter) -> TextureRef {

@@ -7,7 +7,7 @@ use strahl_accel::Bvh;
 use strahl_scene::{
     Camera, Filter, LightKind, Lightsource, Material, Projection, Sampler, Scene, Texture, TextureRef, Wrap,
 };
-use strahl_shade::{render, RenderSettings, TextureDecode};
+use strahl_shade::{RenderSettings, TextureDecode, render};
 
 /// A camera at `eye` looking down −Z.
 fn camera_at(eye: Vec3) -> Camera {
@@ -106,7 +106,9 @@ fn back_face_is_shaded_with_the_flipped_normal() {
 
 #[test]
 fn each_attenuation_term() {
-    for (c0, c1, c2, want) in [(0.0, 0.0, 0.0, 1.0), (2.0, 0.0, 0.0, 0.5), (0.0, 1.0, 0.0, 1.0 / 3.0), (1.0, 1.0, 1.0, 1.0 / 13.0)] {
+    for (c0, c1, c2, want) in
+        [(0.0, 0.0, 0.0, 1.0), (2.0, 0.0, 0.0, 0.5), (0.0, 1.0, 0.0, 1.0 / 3.0), (1.0, 1.0, 1.0, 1.0 / 13.0)]
+    {
         let mut light = point_light(Vec3::new(0.0, 0.0, 3.0), 1.0, 0.0, 0.0);
         (light.const_att, light.lin_att, light.quad_att) = (c0, c1, c2);
         let mut s = scene(vec![matte(0.0, 1.0)], vec![light]);
@@ -188,7 +190,12 @@ fn texture_coordinates_are_interpolated_top_left_origin() {
     let sampler = Sampler { wrap_s: Wrap::Repeat, wrap_t: Wrap::Repeat, mag_filter: Filter::Nearest };
     m.texture = Some(TextureRef { texture: 0, sampler, transform: Affine2::from_translation(Vec2::splat(-0.1)) });
     let mut s = scene(vec![m], vec![light]);
-    s.textures.push(Texture { name: "4".into(), width: 2, height: 2, texels: vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]] });
+    s.textures.push(Texture {
+        name: "4".into(),
+        width: 2,
+        height: 2,
+        texels: vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]],
+    });
     quad(&mut s, 0.0, 1.0, false, 0);
     // uv (0.4, 0.4) after the transform: the top-left texel, red.
     let px = center_pixel(&s, RenderSettings { texture_decode: TextureDecode::Raw, ..Default::default() });
@@ -217,7 +224,12 @@ fn directional_light_has_no_falloff_and_casts_shadows() {
 #[test]
 fn spot_with_equal_cones_is_a_hard_edge() {
     let spot = |outer: f32| Lightsource {
-        kind: LightKind::Spot { position: Vec3::new(1.0, 0.0, 1.0), direction: Vec3::NEG_Z, inner_cone: outer, outer_cone: outer },
+        kind: LightKind::Spot {
+            position: Vec3::new(1.0, 0.0, 1.0),
+            direction: Vec3::NEG_Z,
+            inner_cone: outer,
+            outer_cone: outer,
+        },
         const_att: 1.0,
         quad_att: 0.0,
         ..point_light(Vec3::ZERO, 1.0, 0.0, 0.0)
@@ -279,10 +291,13 @@ fn coverage_is_the_fraction_of_samples_that_hit() {
 
 #[test]
 fn same_bits_with_one_and_two_threads() {
-    let mut s = scene(vec![matte(0.1, 0.5), Material::from_pbr("red", Vec3::new(0.8, 0.1, 0.1), 0.0, 0.3)], vec![
-        point_light(Vec3::new(1.0, 2.0, 3.0), 5.0, 5.0, 0.05),
-        point_light(Vec3::new(-2.0, 1.0, 1.0), 2.0, 1.0, 0.0),
-    ]);
+    let mut s = scene(
+        vec![matte(0.1, 0.5), Material::from_pbr("red", Vec3::new(0.8, 0.1, 0.1), 0.0, 0.3)],
+        vec![
+            point_light(Vec3::new(1.0, 2.0, 3.0), 5.0, 5.0, 0.05),
+            point_light(Vec3::new(-2.0, 1.0, 1.0), 2.0, 1.0, 0.0),
+        ],
+    );
     quad(&mut s, 0.0, 1.5, false, 0);
     quad(&mut s, 0.5, 0.4, false, 1);
     let bvh = Bvh::build(&s.positions);

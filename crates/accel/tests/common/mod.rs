@@ -65,10 +65,7 @@ pub fn icosphere(level: u32, center: Vec3, radius: f32) -> (Vec<Vec3>, Vec<[u32;
         }
         faces = next;
     }
-    let verts = verts
-        .iter()
-        .map(|v| center + v.as_vec3() * radius)
-        .collect();
+    let verts = verts.iter().map(|v| center + v.as_vec3() * radius).collect();
     (verts, faces)
 }
 
@@ -78,11 +75,8 @@ pub fn soup(verts: &[Vec3], faces: &[[u32; 3]]) -> Vec<[Vec3; 3]> {
 
 /// Each undirected edge once.
 pub fn edges(faces: &[[u32; 3]]) -> Vec<(u32, u32)> {
-    let mut e: Vec<(u32, u32)> = faces
-        .iter()
-        .flat_map(|&[a, b, c]| [(a, b), (b, c), (c, a)])
-        .map(|(a, b)| (a.min(b), a.max(b)))
-        .collect();
+    let mut e: Vec<(u32, u32)> =
+        faces.iter().flat_map(|&[a, b, c]| [(a, b), (b, c), (c, a)]).map(|(a, b)| (a.min(b), a.max(b))).collect();
     e.sort_unstable();
     e.dedup();
     e
@@ -90,11 +84,7 @@ pub fn edges(faces: &[[u32; 3]]) -> Vec<(u32, u32)> {
 
 pub fn unit3(rng: &mut fastrand::Rng) -> Vec3 {
     loop {
-        let v = Vec3::new(
-            rng.f32() * 2.0 - 1.0,
-            rng.f32() * 2.0 - 1.0,
-            rng.f32() * 2.0 - 1.0,
-        );
+        let v = Vec3::new(rng.f32() * 2.0 - 1.0, rng.f32() * 2.0 - 1.0, rng.f32() * 2.0 - 1.0);
         let l = v.length_squared();
         if l > 1e-4 && l <= 1.0 {
             return v / l.sqrt();

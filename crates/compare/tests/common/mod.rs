@@ -39,34 +39,17 @@ pub fn constant(w: usize, h: usize, c: [f32; 3]) -> LinearImage {
 /// A smooth colourful image with distinct values per pixel.
 pub fn gradient(w: usize, h: usize) -> LinearImage {
     LinearImage::from_fn(w, h, |x, y| {
-        [
-            0.1 + 0.8 * x as f32 / w as f32,
-            0.1 + 0.8 * y as f32 / h as f32,
-            0.3 + 0.2 * ((x + 2 * y) % 5) as f32,
-        ]
+        [0.1 + 0.8 * x as f32 / w as f32, 0.1 + 0.8 * y as f32 / h as f32, 0.3 + 0.2 * ((x + 2 * y) % 5) as f32]
     })
 }
 
 /// Writes channels (name, samples) as one EXR layer.
-pub fn write_exr_channels(
-    path: &Path,
-    w: usize,
-    h: usize,
-    channels: Vec<(&str, FlatSamples)>,
-    blocks: Blocks,
-) {
-    let list: Vec<AnyChannel<FlatSamples>> = channels
-        .into_iter()
-        .map(|(n, s)| AnyChannel::new(n, s))
-        .collect();
+pub fn write_exr_channels(path: &Path, w: usize, h: usize, channels: Vec<(&str, FlatSamples)>, blocks: Blocks) {
+    let list: Vec<AnyChannel<FlatSamples>> = channels.into_iter().map(|(n, s)| AnyChannel::new(n, s)).collect();
     let layer = Layer::new(
         (w, h),
         LayerAttributes::default(),
-        Encoding {
-            compression: Compression::ZIP16,
-            blocks,
-            line_order: LineOrder::Increasing,
-        },
+        Encoding { compression: Compression::ZIP16, blocks, line_order: LineOrder::Increasing },
         AnyChannels::sort(SmallVec::from_vec(list)),
     );
     Image::from_layer(layer).write().to_file(path).unwrap();
@@ -75,11 +58,7 @@ pub fn write_exr_channels(
 /// The samples of one channel of an image, as f32 or f16.
 pub fn samples(img: &LinearImage, channel: usize, half: bool) -> FlatSamples {
     let v: Vec<f32> = img.rgb.iter().map(|p| p[channel]).collect();
-    if half {
-        FlatSamples::F16(v.into_iter().map(f16::from_f32).collect())
-    } else {
-        FlatSamples::F32(v)
-    }
+    if half { FlatSamples::F16(v.into_iter().map(f16::from_f32).collect()) } else { FlatSamples::F32(v) }
 }
 
 /// The shared reference cases, or `None` (with a note on stderr) when this
@@ -91,14 +70,9 @@ pub fn refcases_dir() -> Option<PathBuf> {
         Some(manifest.join("../../../shared/refcases")),
         Some(manifest.join("../../shared/refcases")),
     ];
-    let found = candidates
-        .into_iter()
-        .flatten()
-        .find(|p| p.join("README.md").is_file());
+    let found = candidates.into_iter().flatten().find(|p| p.join("README.md").is_file());
     if found.is_none() {
-        eprintln!(
-            "note: no shared/refcases beside this checkout; skipping the reference-case tests"
-        );
+        eprintln!("note: no shared/refcases beside this checkout; skipping the reference-case tests");
     }
     found
 }

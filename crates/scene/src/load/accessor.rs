@@ -42,16 +42,21 @@ fn view_bytes<'a>(root: &Root, buffers: &'a Buffers<'_>, index: usize) -> Result
     let data = buffers.get(b).ok_or_else(|| format!("bufferView {index}: buffer {b} does not exist"))?;
     let start = usize_of(view.byte_offset.map_or(0, |o| o.0), "byteOffset")?;
     let len = usize_of(view.byte_length.0, "byteLength")?;
-    let bytes = start
-        .checked_add(len)
-        .and_then(|end| data.get(start..end))
-        .ok_or_else(|| format!("bufferView {index} (bytes {start}..+{len}) reaches past the end of buffer {b} ({} bytes)", data.len()))?;
+    let bytes = start.checked_add(len).and_then(|end| data.get(start..end)).ok_or_else(|| {
+        format!("bufferView {index} (bytes {start}..+{len}) reaches past the end of buffer {b} ({} bytes)", data.len())
+    })?;
     Ok((bytes, view.byte_stride.map(|s| s.0)))
 }
 
 /// `count` elements of `elem` bytes, `stride` apart from `offset` in
 /// `bytes`, checked to lie inside.
-fn elements(bytes: &[u8], offset: usize, stride: usize, elem: usize, count: usize) -> Option<impl Iterator<Item = &[u8]>> {
+fn elements(
+    bytes: &[u8],
+    offset: usize,
+    stride: usize,
+    elem: usize,
+    count: usize,
+) -> Option<impl Iterator<Item = &[u8]>> {
     if count > 0 {
         let last = stride.checked_mul(count - 1)?.checked_add(offset)?.checked_add(elem)?;
         if last > bytes.len() {
@@ -102,7 +107,9 @@ fn layout(root: &Root, index: usize, what: &str) -> Result<Layout, String> {
         return Err(format!("{what}: accessor {index} has an invalid componentType"));
     };
     let dims = match a.type_ {
-        Checked::Valid(t) => dimensions(t).ok_or_else(|| format!("{what}: accessor {index} is a matrix, expected a scalar or vector"))?,
+        Checked::Valid(t) => {
+            dimensions(t).ok_or_else(|| format!("{what}: accessor {index} is a matrix, expected a scalar or vector"))?
+        }
         Checked::Invalid => return Err(format!("{what}: accessor {index} has an invalid type")),
     };
     Ok(Layout { component, dims, normalized: a.normalized, count: usize_of(a.count.0, "count")? })
@@ -129,14 +136,21 @@ pub(crate) fn read_floats(
     let accessor = &root.accessors[index];
     match accessor.buffer_view {
         Some(view) => {
-            let (bytes, stride) = view_bytes(root, buffers, view.value()).map_err(|e| format!("{what}: accessor {index}: {e}"))?;
+            let (bytes, stride) =
+                view_bytes(root, buffers, view.value()).map_err(|e| format!("{what}: accessor {index}: {e}"))?;
             let stride = stride.unwrap_or(elem);
             if stride < elem {
-                return Err(format!("{what}: accessor {index}: byteStride {stride} is smaller than its elements ({elem} bytes)"));
+                return Err(format!(
+                    "{what}: accessor {index}: byteStride {stride} is smaller than its elements ({elem} bytes)"
+                ));
             }
             let offset = usize_of(accessor.byte_offset.map_or(0, |o| o.0), "byteOffset")?;
             let items = elements(bytes, offset, stride, elem, l.count).ok_or_else(|| {
-                format!("{what}: accessor {index} ({} elements) reaches past the end of bufferView {}", l.count, view.value())
+                format!(
+                    "{what}: accessor {index} ({} elements) reaches past the end of bufferView {}",
+                    l.count,
+                    view.value()
+                )
             })?;
             // Only now is the count backed by bytes: reserve for it.
             out.reserve_exact(l.count * l.dims);
@@ -178,11 +192,16 @@ pub(crate) fn read_indices(root: &Root, buffers: &Buffers<'_>, index: usize, wha
     let accessor = &root.accessors[index];
     match accessor.buffer_view {
         Some(view) => {
-            let (bytes, stride) = view_bytes(root, buffers, view.value()).map_err(|e| format!("{what}: accessor {index}: {e}"))?;
+            let (bytes, stride) =
+                view_bytes(root, buffers, view.value()).map_err(|e| format!("{what}: accessor {index}: {e}"))?;
             let stride = stride.unwrap_or(elem).max(elem);
             let offset = usize_of(accessor.byte_offset.map_or(0, |o| o.0), "byteOffset")?;
             let items = elements(bytes, offset, stride, elem, l.count).ok_or_else(|| {
-                format!("{what}: accessor {index} ({} elements) reaches past the end of bufferView {}", l.count, view.value())
+                format!(
+                    "{what}: accessor {index} ({} elements) reaches past the end of bufferView {}",
+                    l.count,
+                    view.value()
+                )
             })?;
             out.extend(items.map(|e| index_component(e, l.component)));
         }
@@ -211,8 +230,8 @@ fn sparse_substitutions<'a>(
     what: &str,
 ) -> Result<Vec<(usize, &'a [u8])>, String> {
     let indices = sparse_indices(root, buffers, sparse, count, index, what)?;
-    let (bytes, _) =
-        view_bytes(root, buffers, sparse.values.buffer_view.value()).map_err(|e| format!("{what}: accessor {index} sparse values: {e}"))?;
+    let (bytes, _) = view_bytes(root, buffers, sparse.values.buffer_view.value())
+        .map_err(|e| format!("{what}: accessor {index} sparse values: {e}"))?;
     let offset = usize_of(sparse.values.byte_offset.0, "byteOffset")?;
     let values = elements(bytes, offset, elem, elem, indices.len())
         .ok_or_else(|| format!("{what}: accessor {index}: sparse values reach past the end of their bufferView"))?;
@@ -255,13 +274,20 @@ const MAX_ZERO_BASE_COUNT: usize = 1 << 26;
 
 fn check_zero_base(count: usize, index: usize, what: &str) -> Result<(), String> {
     if count > MAX_ZERO_BASE_COUNT {
-        return Err(format!("{what}: accessor {index} has no bufferView and a count of {count} (over {MAX_ZERO_BASE_COUNT})"));
+        return Err(format!(
+            "{what}: accessor {index} has no bufferView and a count of {count} (over {MAX_ZERO_BASE_COUNT})"
+        ));
     }
     Ok(())
 }
 
 /// Reads a float accessor of exactly `N` components per element.
-pub(crate) fn read_vecs<const N: usize>(root: &Root, buffers: &Buffers<'_>, index: usize, what: &str) -> Result<Vec<[f32; N]>, String> {
+pub(crate) fn read_vecs<const N: usize>(
+    root: &Root,
+    buffers: &Buffers<'_>,
+    index: usize,
+    what: &str,
+) -> Result<Vec<[f32; N]>, String> {
     let (flat, _) = read_floats(root, buffers, index, &[N], what)?;
     Ok(flat.chunks_exact(N).map(|c| std::array::from_fn(|i| c[i])).collect())
 }

@@ -21,7 +21,9 @@ pub(crate) fn load<'a>(root: &Root, bin: Option<&'a [u8]>, base: &Path) -> Resul
         let data: Cow<'a, [u8]> = match &buffer.uri {
             Some(u) => Cow::Owned(uri::read(u, base).map_err(|e| format!("{name}: {e}"))?),
             // Only the first buffer without a uri is the GLB's BIN chunk.
-            None => Cow::Borrowed(bin.take().ok_or_else(|| format!("{name} has no uri and there is no (further) GLB BIN chunk"))?),
+            None => Cow::Borrowed(
+                bin.take().ok_or_else(|| format!("{name} has no uri and there is no (further) GLB BIN chunk"))?,
+            ),
         };
         let want = usize::try_from(buffer.byte_length.0).map_err(|_| format!("{name}: byteLength is too large"))?;
         if data.len() < want {

@@ -32,7 +32,8 @@ fn map_camera(root: &Root, p: &Placed, warnings: &mut Warnings) -> Result<NamedC
     let owner = if name.is_empty() { format!("camera {}", p.index) } else { format!("camera {} '{name}'", p.index) };
     let projection = match cam.type_ {
         Checked::Valid(Type::Perspective) => {
-            let pp = cam.perspective.as_ref().ok_or_else(|| format!("{owner}: type perspective without \"perspective\""))?;
+            let pp =
+                cam.perspective.as_ref().ok_or_else(|| format!("{owner}: type perspective without \"perspective\""))?;
             if !(pp.yfov.is_finite() && pp.yfov > 0.0 && pp.yfov < std::f32::consts::PI) {
                 return Err(format!("{owner}: yfov must be in (0, pi) radians, got {}", pp.yfov));
             }
@@ -44,9 +45,15 @@ fn map_camera(root: &Root, p: &Placed, warnings: &mut Warnings) -> Result<NamedC
             Projection::Perspective { yfov: pp.yfov, aspect_ratio: pp.aspect_ratio }
         }
         Checked::Valid(Type::Orthographic) => {
-            let o = cam.orthographic.as_ref().ok_or_else(|| format!("{owner}: type orthographic without \"orthographic\""))?;
+            let o = cam
+                .orthographic
+                .as_ref()
+                .ok_or_else(|| format!("{owner}: type orthographic without \"orthographic\""))?;
             if !(o.xmag.is_finite() && o.ymag.is_finite() && o.xmag != 0.0 && o.ymag != 0.0) {
-                return Err(format!("{owner}: xmag and ymag must be finite and non-zero, got {} and {}", o.xmag, o.ymag));
+                return Err(format!(
+                    "{owner}: xmag and ymag must be finite and non-zero, got {} and {}",
+                    o.xmag, o.ymag
+                ));
             }
             if o.xmag < 0.0 || o.ymag < 0.0 {
                 warnings.push(format!("{owner}: negative xmag/ymag taken as their absolute values"));
@@ -59,7 +66,11 @@ fn map_camera(root: &Root, p: &Placed, warnings: &mut Warnings) -> Result<NamedC
     if !world_from_camera.is_finite() || world_from_camera.matrix3.determinant() == 0.0 {
         return Err(format!("{owner}: its node's world matrix is singular or not finite"));
     }
-    Ok(NamedCamera { camera: Camera { name, world_from_camera, projection, automatic: false }, camera_name: cam.name.clone(), node_name })
+    Ok(NamedCamera {
+        camera: Camera { name, world_from_camera, projection, automatic: false },
+        camera_name: cam.name.clone(),
+        node_name,
+    })
 }
 
 /// The camera to render from: by index into the scene's cameras (depth
@@ -73,9 +84,12 @@ pub(crate) fn select(cameras: &[NamedCamera], select: Option<&CameraSelect>) -> 
         }
         Some(CameraSelect::Name(name)) => cameras
             .iter()
-            .position(|c| c.camera_name.as_deref() == Some(name.as_str()) || c.node_name.as_deref() == Some(name.as_str()))
+            .position(|c| {
+                c.camera_name.as_deref() == Some(name.as_str()) || c.node_name.as_deref() == Some(name.as_str())
+            })
             .ok_or_else(|| {
-                let names: Vec<String> = cameras.iter().filter(|c| !c.camera.automatic).map(|c| format!("'{}'", c.camera.name)).collect();
+                let names: Vec<String> =
+                    cameras.iter().filter(|c| !c.camera.automatic).map(|c| format!("'{}'", c.camera.name)).collect();
                 if names.is_empty() {
                     format!("no camera is named '{name}': the scene has no cameras")
                 } else {

@@ -156,7 +156,10 @@ pub(crate) fn assemble(draws: &[Draw], meshes: &[Vec<Primitive>]) -> Result<Tria
     let mut t = Triangles::default();
     let bytes_per = 2 * 36 + 4 + 24 * (want_base as usize + want_emissive as usize) + 36 * want_colors as usize;
     let too_big = || {
-        format!("the scene has {total} triangles; {} GiB of memory could not be reserved for them", total.saturating_mul(bytes_per) >> 30)
+        format!(
+            "the scene has {total} triangles; {} GiB of memory could not be reserved for them",
+            total.saturating_mul(bytes_per) >> 30
+        )
     };
     reserve(&mut t.positions, total).map_err(|_| too_big())?;
     reserve(&mut t.normals, total).map_err(|_| too_big())?;

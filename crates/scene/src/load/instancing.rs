@@ -24,8 +24,10 @@ pub(crate) fn instance_matrices(
 ) -> Result<Option<Vec<Mat4>>, String> {
     let Some(ext) = node.extensions.as_ref().and_then(|e| e.others.get(NAME)) else { return Ok(None) };
     let owner = format!("node {index}{} {NAME}", name_of(node));
-    let attributes =
-        ext.get("attributes").and_then(Value::as_object).ok_or_else(|| format!("{owner}: \"attributes\" must be an object"))?;
+    let attributes = ext
+        .get("attributes")
+        .and_then(Value::as_object)
+        .ok_or_else(|| format!("{owner}: \"attributes\" must be an object"))?;
     let accessor_of = |key: &str| -> Result<Option<usize>, String> {
         match attributes.get(key) {
             None => Ok(None),

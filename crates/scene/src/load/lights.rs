@@ -11,11 +11,18 @@ use super::walk::Placed;
 use super::warnings::Warnings;
 use crate::{LightKind, LightUnits, Lightsource, extras};
 
-pub(crate) fn map_all(root: &Root, placed: &[Placed], units: LightUnits, warnings: &mut Warnings) -> Result<Vec<Lightsource>, String> {
-    let lights: &[Light] = root.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map_or(&[], |k| &k.lights);
+pub(crate) fn map_all(
+    root: &Root,
+    placed: &[Placed],
+    units: LightUnits,
+    warnings: &mut Warnings,
+) -> Result<Vec<Lightsource>, String> {
+    let lights: &[Light] =
+        root.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map_or(&[], |k| &k.lights);
     let mut out = Vec::with_capacity(placed.len());
     for p in placed {
-        let light = lights.get(p.index).ok_or_else(|| format!("node {}: KHR light {} does not exist", p.node, p.index))?;
+        let light =
+            lights.get(p.index).ok_or_else(|| format!("node {}: KHR light {} does not exist", p.node, p.index))?;
         let node = root.nodes.get(p.node).ok_or_else(|| format!("node {} does not exist", p.node))?;
         if let Some(l) = map_light(light, p, node, units, warnings)? {
             out.push(l);
@@ -59,7 +66,9 @@ fn map_light(
             let spot = light.spot.as_ref().ok_or_else(|| format!("{owner}: a spot light without \"spot\""))?;
             let (inner, outer) = (spot.inner_cone_angle, spot.outer_cone_angle);
             if !(inner.is_finite() && outer.is_finite()) || inner < 0.0 || outer > FRAC_PI_2 + 1e-4 {
-                return Err(format!("{owner}: cone angles must satisfy 0 <= inner <= outer <= pi/2, got inner {inner}, outer {outer}"));
+                return Err(format!(
+                    "{owner}: cone angles must satisfy 0 <= inner <= outer <= pi/2, got inner {inner}, outer {outer}"
+                ));
             }
             // inner = outer is legal (Blender writes it): a hard edge.
             if inner > outer {
@@ -71,7 +80,9 @@ fn map_light(
         Checked::Invalid => return Err(format!("{owner}: unknown light type")),
     };
     if !position.is_finite() || (!matches!(kind, LightKind::Point { .. }) && direction == Vec3::ZERO) {
-        warnings.push(format!("{owner}: its node's world matrix gives no position or direction (zero scale?); the light is skipped"));
+        warnings.push(format!(
+            "{owner}: its node's world matrix gives no position or direction (zero scale?); the light is skipped"
+        ));
         return Ok(None);
     }
 

@@ -74,8 +74,12 @@ fn map_material(
     if !(base_color.to_array().into_iter().all(in_unit) && in_unit(metallic) && in_unit(roughness)) {
         warnings.push(format!("{owner}: baseColorFactor/metallicFactor/roughnessFactor outside [0, 1] clamped"));
     }
-    let mut material =
-        Material::from_pbr(name, base_color.clamp(Vec3::ZERO, Vec3::ONE), metallic.clamp(0.0, 1.0), roughness.clamp(0.0, 1.0));
+    let mut material = Material::from_pbr(
+        name,
+        base_color.clamp(Vec3::ZERO, Vec3::ONE),
+        metallic.clamp(0.0, 1.0),
+        roughness.clamp(0.0, 1.0),
+    );
 
     let mut base_set = None;
     if let Some(info) = &pbr.base_color_texture {
@@ -84,7 +88,8 @@ fn map_material(
         base_set = Some(set);
     }
 
-    let strength = m.extensions.as_ref().and_then(|e| e.emissive_strength.as_ref()).map_or(1.0, |s| s.emissive_strength.0);
+    let strength =
+        m.extensions.as_ref().and_then(|e| e.emissive_strength.as_ref()).map_or(1.0, |s| s.emissive_strength.0);
     let emissive = Vec3::from_array(m.emissive_factor.0) * strength;
     if !emissive.is_finite() || emissive.min_element() < 0.0 {
         return Err(format!("{owner}: emissiveFactor × emissive_strength must be finite and >= 0, got {emissive}"));

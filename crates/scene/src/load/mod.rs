@@ -140,7 +140,10 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
         warnings.push("the scene has no triangles: the image shows only the background");
     }
     if triangles.singular_draws > 0 {
-        warnings.push(format!("{} draw(s) have a singular world matrix; their triangles are shaded flat", triangles.singular_draws));
+        warnings.push(format!(
+            "{} draw(s) have a singular world matrix; their triangles are shaded flat",
+            triangles.singular_draws
+        ));
     }
 
     let mut lights = lights::map_all(root, &walked.lights, options.light_units, &mut warnings).map_err(fail)?;
@@ -167,9 +170,13 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
         match &options.camera {
             None | Some(CameraSelect::Index(0)) => {}
             Some(CameraSelect::Index(i)) => {
-                return Err(fail(format!("camera {i} does not exist: the scene has no cameras (0 is the automatic one)")));
+                return Err(fail(format!(
+                    "camera {i} does not exist: the scene has no cameras (0 is the automatic one)"
+                )));
             }
-            Some(CameraSelect::Name(n)) => return Err(fail(format!("no camera is named '{n}': the scene has no cameras"))),
+            Some(CameraSelect::Name(n)) => {
+                return Err(fail(format!("no camera is named '{n}': the scene has no cameras")));
+            }
         }
         scene.cameras.push(automatic_camera(scene.bounds()));
         scene.camera = 0;
@@ -208,7 +215,8 @@ fn report_findings(f: &primitive::Findings, warnings: &mut Warnings) {
         warnings.push(format!("{} POINTS primitive(s) skipped: only triangles are rendered", f.points));
     }
     if f.lines > 0 {
-        warnings.push(format!("{} LINES/LINE_LOOP/LINE_STRIP primitive(s) skipped: only triangles are rendered", f.lines));
+        warnings
+            .push(format!("{} LINES/LINE_LOOP/LINE_STRIP primitive(s) skipped: only triangles are rendered", f.lines));
     }
     if f.non_finite_positions > 0 {
         warnings.push(format!(
@@ -217,19 +225,28 @@ fn report_findings(f: &primitive::Findings, warnings: &mut Warnings) {
         ));
     }
     if f.non_finite_uvs > 0 {
-        warnings.push(format!("{} texture coordinate(s) are NaN or infinite; the texture is read at (0, 0) there", f.non_finite_uvs));
+        warnings.push(format!(
+            "{} texture coordinate(s) are NaN or infinite; the texture is read at (0, 0) there",
+            f.non_finite_uvs
+        ));
     }
     if f.morph_targets > 0 {
         warnings.push(format!("{} primitive(s) have morph targets; drawn without them (base shape)", f.morph_targets));
     }
     if f.dropped_indices > 0 {
-        warnings.push(format!("{} trailing TRIANGLES index(es) that do not make a whole triangle were ignored", f.dropped_indices));
+        warnings.push(format!(
+            "{} trailing TRIANGLES index(es) that do not make a whole triangle were ignored",
+            f.dropped_indices
+        ));
     }
     let shown = f.missing_uv_sets.len().min(3);
     for m in &f.missing_uv_sets[..shown] {
         warnings.push(m.clone());
     }
     if f.missing_uv_sets.len() > shown {
-        warnings.push(format!("… and {} more primitive(s) lack the texCoord set their texture reads", f.missing_uv_sets.len() - shown));
+        warnings.push(format!(
+            "… and {} more primitive(s) lack the texCoord set their texture reads",
+            f.missing_uv_sets.len() - shown
+        ));
     }
 }

@@ -100,8 +100,10 @@ fn decode_primitive(
 
     let normals = match attribute(Semantic::Normals) {
         Some(a) => {
-            let v: Vec<Vec3> =
-                accessor::read_vecs::<3>(root, buffers, a, &format!("{what} NORMAL"))?.into_iter().map(Vec3::from_array).collect();
+            let v: Vec<Vec3> = accessor::read_vecs::<3>(root, buffers, a, &format!("{what} NORMAL"))?
+                .into_iter()
+                .map(Vec3::from_array)
+                .collect();
             same_count(v.len(), "NORMAL")?;
             Some(v)
         }
@@ -118,11 +120,15 @@ fn decode_primitive(
     let mut read_uvs = |set: Option<u32>| -> Result<Option<Vec<Vec2>>, String> {
         let Some(set) = set else { return Ok(None) };
         let Some(a) = attribute(Semantic::TexCoords(set)) else {
-            findings.missing_uv_sets.push(format!("{what} lacks TEXCOORD_{set} that its material's texture reads (uv = 0 used)"));
+            findings
+                .missing_uv_sets
+                .push(format!("{what} lacks TEXCOORD_{set} that its material's texture reads (uv = 0 used)"));
             return Ok(None);
         };
-        let v: Vec<Vec2> =
-            accessor::read_vecs::<2>(root, buffers, a, &format!("{what} TEXCOORD_{set}"))?.into_iter().map(Vec2::from_array).collect();
+        let v: Vec<Vec2> = accessor::read_vecs::<2>(root, buffers, a, &format!("{what} TEXCOORD_{set}"))?
+            .into_iter()
+            .map(Vec2::from_array)
+            .collect();
         same_count(v.len(), &format!("TEXCOORD_{set}"))?;
         findings.non_finite_uvs += v.iter().filter(|uv| !uv.is_finite()).count();
         Ok(Some(v))
@@ -144,7 +150,10 @@ fn decode_primitive(
         Some(a) => {
             let idx = accessor::read_indices(root, buffers, a.value(), &format!("{what} indices"))?;
             if let Some(bad) = idx.iter().find(|&&i| i as usize >= n) {
-                return Err(format!("{what}: index accessor {} holds index {bad}, but POSITION has only {n} vertices", a.value()));
+                return Err(format!(
+                    "{what}: index accessor {} holds index {bad}, but POSITION has only {n} vertices",
+                    a.value()
+                ));
             }
             idx
         }
@@ -183,7 +192,10 @@ pub(crate) fn triangulate(mode: Mode, idx: &[u32]) -> (Vec<[u32; 3]>, usize) {
             (tris, 0)
         }
         Mode::TriangleFan => {
-            let tris = (0..idx.len().saturating_sub(2)).map(|i| [idx[i + 1], idx[i + 2], idx[0]]).filter(|t| !degenerate(t)).collect();
+            let tris = (0..idx.len().saturating_sub(2))
+                .map(|i| [idx[i + 1], idx[i + 2], idx[0]])
+                .filter(|t| !degenerate(t))
+                .collect();
             (tris, 0)
         }
         _ => (idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(), idx.len() % 3),

@@ -159,7 +159,8 @@ fn validate(root: &Root, warnings: &mut Warnings) -> Result<(), String> {
     let (soft, hard): (Vec<_>, Vec<_>) =
         errors.into_iter().partition(|(p, _)| p.contains("POSITION") && (p.ends_with(".min") || p.ends_with(".max")));
     if !soft.is_empty() {
-        warnings.push(format!("{} POSITION accessor(s) lack min/max (glTF requires them; not needed here)", soft.len()));
+        warnings
+            .push(format!("{} POSITION accessor(s) lack min/max (glTF requires them; not needed here)", soft.len()));
     }
     if hard.is_empty() {
         return Ok(());

@@ -40,7 +40,11 @@ impl ImageSlots {
 
 /// The [`TextureRef`] of one texture slot and the texCoord set it reads
 /// (the KHR_texture_transform texCoord override applied).
-pub(crate) fn texture_ref(root: &Root, info: &gltf::json::texture::Info, slots: &mut ImageSlots) -> Result<(TextureRef, u32), String> {
+pub(crate) fn texture_ref(
+    root: &Root,
+    info: &gltf::json::texture::Info,
+    slots: &mut ImageSlots,
+) -> Result<(TextureRef, u32), String> {
     let t = info.index.value();
     let texture = root.textures.get(t).ok_or_else(|| format!("texture {t} does not exist"))?;
     let image = texture.source.value();
@@ -48,7 +52,9 @@ pub(crate) fn texture_ref(root: &Root, info: &gltf::json::texture::Info, slots: 
         return Err(format!("texture {t}: image {image} does not exist"));
     }
     let sampler = match texture.sampler {
-        Some(s) => map_sampler(root.samplers.get(s.value()).ok_or_else(|| format!("texture {t}: sampler {} does not exist", s.value()))?),
+        Some(s) => map_sampler(
+            root.samplers.get(s.value()).ok_or_else(|| format!("texture {t}: sampler {} does not exist", s.value()))?,
+        ),
         None => Sampler::default(),
     };
     let khr = info.extensions.as_ref().and_then(|e| e.texture_transform.as_ref());
@@ -93,7 +99,12 @@ fn map_sampler(s: &gltf::json::texture::Sampler) -> Sampler {
 
 /// Decodes every image in `slots` (in parallel), each once; one result
 /// per slot, so that a broken image can be dropped on its own.
-pub(crate) fn decode_all(root: &Root, buffers: &Buffers<'_>, base: &Path, slots: &ImageSlots) -> Vec<Result<Texture, String>> {
+pub(crate) fn decode_all(
+    root: &Root,
+    buffers: &Buffers<'_>,
+    base: &Path,
+    slots: &ImageSlots,
+) -> Vec<Result<Texture, String>> {
     slots.images.par_iter().map(|&i| decode_image(root, buffers, base, i)).collect()
 }
 
@@ -110,8 +121,13 @@ fn decode_image(root: &Root, buffers: &Buffers<'_>, base: &Path, index: usize) -
     let bytes: std::borrow::Cow<'_, [u8]> = match (&image.uri, &image.buffer_view) {
         (Some(u), _) => uri::read(u, base).map_err(|e| format!("{label}: {e}"))?.into(),
         (None, Some(v)) => {
-            let view = root.buffer_views.get(v.value()).ok_or_else(|| format!("{label}: bufferView {} does not exist", v.value()))?;
-            let data = buffers.get(view.buffer.value()).ok_or_else(|| format!("{label}: buffer {} does not exist", view.buffer.value()))?;
+            let view = root
+                .buffer_views
+                .get(v.value())
+                .ok_or_else(|| format!("{label}: bufferView {} does not exist", v.value()))?;
+            let data = buffers
+                .get(view.buffer.value())
+                .ok_or_else(|| format!("{label}: buffer {} does not exist", view.buffer.value()))?;
             let start = usize::try_from(view.byte_offset.map_or(0, |o| o.0)).unwrap_or(usize::MAX);
             let len = usize::try_from(view.byte_length.0).unwrap_or(usize::MAX);
             start

@@ -129,7 +129,8 @@ impl Gltf {
     pub fn light(&mut self, light: Value) -> usize {
         let root = self.json.as_object_mut().unwrap();
         let ext = root.entry("extensions").or_insert_with(|| json!({}));
-        let lights = ext.as_object_mut().unwrap().entry("KHR_lights_punctual").or_insert_with(|| json!({ "lights": [] }));
+        let lights =
+            ext.as_object_mut().unwrap().entry("KHR_lights_punctual").or_insert_with(|| json!({ "lights": [] }));
         let lights = lights["lights"].as_array_mut().unwrap();
         lights.push(light);
         self.use_extension("KHR_lights_punctual");
