@@ -1,19 +1,28 @@
 #!/usr/bin/env bash
-# Runs every test of the workspace. Installs the one test-only tool that
-# cargo does not bring: OpenEXR's Python binding, the independent reader
-# that checks strahl's EXR files.
+# Runs every test of the workspace (the README's test command; .ci/run runs
+# it too). Order:
+#   1. scripts/install-*.sh: each installs, when missing, one test-only tool
+#      that cargo does not bring (OpenEXR's Python binding, the reference
+#      renderers, ...). Each is idempotent and says what it installs.
+#   2. the Rust tests (cargo nextest, else cargo test).
+#   3. scripts/suite-*.sh: suites outside cargo (Python package, Slurm); each
+#      starts what it needs and stops exactly what it started.
+# Extra arguments go to the Rust test runner.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! python3 -c "import OpenEXR, numpy" 2>/dev/null; then
-  echo "installing OpenEXR's Python binding (test-only) ..." >&2
-  python3 -m pip install --quiet --disable-pip-version-check OpenEXR numpy 2>/dev/null \
-    || python3 -m pip install --quiet --disable-pip-version-check --user OpenEXR numpy \
-    || python3 -m pip install --quiet --disable-pip-version-check --break-system-packages OpenEXR numpy
-fi
+for install in scripts/install-*.sh; do
+  [ -e "$install" ] && bash "$install"
+done
 
 if cargo nextest --version >/dev/null 2>&1; then
   cargo nextest run --workspace --no-fail-fast "$@"
 else
   cargo test --workspace --no-fail-fast "$@"
 fi
+
+for suite in scripts/suite-*.sh; do
+  [ -e "$suite" ] || continue
+  echo "== $suite" >&2
+  bash "$suite"
+done
