@@ -35,7 +35,6 @@ pub use flip::{ExposureRange, FlipMap, FlipParams, hdr_flip, ldr_flip};
 pub use linear::LinearImage;
 pub use metrics::{Metrics, REL_MSE_EPS, compute_metrics};
 pub use read::{ReadOptions, SourceFormat, SourceInfo, read_image, read_image_with};
-pub use read_png::{linear_to_srgb, srgb_to_linear};
 pub use refcase::{
     ALPHA_EPS, ALPHA_MAX_MISMATCH, CaseTolerances, CaseVerdict, RefcaseVerdict, Tolerance, judge_refcase,
     read_case_tolerances, refcase_verdict,
@@ -45,4 +44,5 @@ pub use report::{
     compare_files, compare_files_with_images,
 };
 pub use scale_fit::{HINT_TOLERANCE, fit_scale, unit_hint};
+pub use strahl_image::{linear_to_srgb, srgb_to_linear};
 pub use text::format_report;

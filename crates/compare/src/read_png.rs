@@ -4,19 +4,10 @@
 use std::path::Path;
 
 use image::DynamicImage;
+use strahl_image::srgb_to_linear;
 
 use crate::read::{SourceFormat, SourceInfo};
 use crate::{CompareError, LinearImage};
-
-/// The sRGB decoding curve (IEC 61966-2-1), encoded value in [0, 1] → linear.
-pub fn srgb_to_linear(v: f64) -> f64 {
-    if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
-}
-
-/// The sRGB encoding curve, linear → encoded value (not clamped).
-pub fn linear_to_srgb(v: f64) -> f64 {
-    if v <= 0.0031308 { v * 12.92 } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 }
-}
 
 pub(crate) fn read_png_or_jpeg(path: &Path, format: SourceFormat) -> Result<(LinearImage, SourceInfo), CompareError> {
     let decoded = image::ImageReader::open(path)
@@ -28,7 +19,7 @@ pub(crate) fn read_png_or_jpeg(path: &Path, format: SourceFormat) -> Result<(Lin
     let (width, height) = (decoded.width() as usize, decoded.height() as usize);
 
     // 8-bit data go through a table: 256 exact decodes instead of one per sample.
-    let lut8: Vec<f32> = (0..256).map(|i| srgb_to_linear(i as f64 / 255.0) as f32).collect();
+    let lut8 = strahl_image::srgb::decode_table_8bit();
     let c8 = |v: u8| lut8[v as usize];
     let c16 = |v: u16| srgb_to_linear(v as f64 / 65535.0) as f32;
     let a8 = |v: u8| v as f32 / 255.0;

@@ -25,4 +25,4 @@ pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_wi
 pub use render::{RayCounts, Renderer, render};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
-pub use texture_sample::{TexelDecode, srgb_to_linear};
+pub use texture_sample::TexelDecode;

@@ -14,13 +14,10 @@ pub struct TexelDecode([f32; 256]);
 
 impl TexelDecode {
     pub fn new(decode: TextureDecode) -> Self {
-        TexelDecode(std::array::from_fn(|i| {
-            let c = i as f32 / 255.0;
-            match decode {
-                TextureDecode::Srgb => srgb_to_linear(c),
-                TextureDecode::Raw => c,
-            }
-        }))
+        match decode {
+            TextureDecode::Srgb => TexelDecode(strahl_image::srgb::decode_table_8bit()),
+            TextureDecode::Raw => TexelDecode(std::array::from_fn(|i| i as f32 / 255.0)),
+        }
     }
 
     fn texel(&self, texture: &Texture, x: u32, y: u32) -> Vec3 {
@@ -59,11 +56,6 @@ impl TexelDecode {
             }
         }
     }
-}
-
-/// The sRGB electro-optical transfer function, c ∈ [0, 1].
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
 }
 
 /// Moves a texel-space coordinate by whole periods (2n covers both REPEAT
