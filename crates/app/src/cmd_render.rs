@@ -7,10 +7,12 @@ use glam::Vec3;
 use strahl_accel::Bvh;
 use strahl_shade::{RenderSettings, render};
 
-use crate::output::{self, PngTransform};
+use crate::output::{self, ExrHeader, PngTransform};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 use crate::settings::{self, TextureDecodeArg, WriteOptions};
+use crate::settings_record::{SETTINGS_ATTRIBUTE, settings_record};
+use crate::tile::{self, Tile};
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
@@ -29,6 +31,11 @@ pub struct RenderArgs {
     /// Image height in pixels (default: width / the camera's aspectRatio, else width · 3/4).
     #[arg(long, value_name = "H", value_parser = clap::value_parser!(u32).range(1..=settings::MAX_SIDE as i64))]
     pub height: Option<u32>,
+
+    /// Render only band K of N equal bands of rows (0 ≤ K < N), as an EXR
+    /// whose data window is the band; `strahl merge` joins the bands.
+    #[arg(long, value_name = "K/N", value_parser = crate::tile::parse_tile)]
+    pub tile: Option<Tile>,
 
     /// Samples per pixel: 1 traces the pixel center; N > 1 averages N stratified, jittered samples.
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65_536))]
@@ -65,6 +72,9 @@ pub struct RenderArgs {
 
 pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let outputs = settings::check_outputs(&args.outputs)?;
+    if let Some(t) = args.tile {
+        tile::check_outputs(t, &outputs)?;
+    }
     let write_options = WriteOptions { half: args.half, png_transform: args.png_transform };
     crate::interrupt::install();
     if let Some(n) = args.threads {
@@ -82,6 +92,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     }
     let (width, height) = settings::image_size(args.width, args.height, scene.active_camera())?;
     settings::check_framebuffer(width, height, args.scene.max_memory())?;
+    let rows = args.tile.map(|t| t.try_rows(height)).transpose()?;
 
     let start = Instant::now();
     let bvh = Bvh::build(&scene.positions);
@@ -94,8 +105,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         ambient: args.ambient,
         background: args.background,
         texture_decode: args.texture_decode.into(),
+        rows: rows.clone(),
     };
-    let progress = Progress::new(height as usize, args.quiet);
+    let exr_header = ExrHeader {
+        band: rows.map(|r| strahl_image::ExrBand { display_height: height, first_row: r.start }),
+        text_attributes: vec![(SETTINGS_ATTRIBUTE.to_string(), settings_record(args, width, height))],
+    };
+    let progress = Progress::new(render_settings.row_range().len(), args.quiet);
     let start = Instant::now();
     let (film, rays) = render(&scene, &bvh, &render_settings, &|done, _| progress.rows_done(done));
     let render_time = start.elapsed();
@@ -103,7 +119,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
 
     let start = Instant::now();
     for out in &outputs {
-        output::write(&film, out, &write_options)?;
+        output::write(&film, out, &write_options, &exr_header)?;
     }
     let write_time = start.elapsed();
 

@@ -6,12 +6,15 @@
 //! error); 130 interrupted (Ctrl-C); 101 an internal error (a bug).
 mod cmd_compare;
 mod cmd_info;
+mod cmd_merge;
 mod cmd_render;
 mod interrupt;
 mod output;
 mod progress;
 mod scene_args;
 mod settings;
+mod settings_record;
+mod tile;
 
 use std::process::ExitCode;
 
@@ -34,6 +37,8 @@ enum Command {
     /// Compare an image with a reference: error metrics, FLIP, scale fit,
     /// diff image.
     Compare(cmd_compare::CompareArgs),
+    /// Join the bands of `render --tile K/N` into the whole image.
+    Merge(cmd_merge::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +63,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cmd_render::run(args),
         Command::Info(args) => cmd_info::run(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => cmd_compare::run(args),
+        Command::Merge(args) => cmd_merge::run(args),
     };
     match result {
         Ok(code) => code,

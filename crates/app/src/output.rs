@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use strahl_image::ExrPrecision;
+use strahl_image::{ExrBand, ExrOptions, ExrPrecision};
 use strahl_shade::Film;
 
 use crate::interrupt::TempFile;
@@ -30,13 +30,23 @@ pub enum PngTransform {
     Linear,
 }
 
-pub fn write(film: &Film, output: &Output, options: &WriteOptions) -> anyhow::Result<()> {
+/// What an EXR header says beyond the pixels: the band the film is of the
+/// whole image (`None`: the film is the whole image), and text attributes.
+#[derive(Clone, Debug, Default)]
+pub struct ExrHeader {
+    pub band: Option<ExrBand>,
+    pub text_attributes: Vec<(String, String)>,
+}
+
+/// Writes `film` to `output`, with `exr` in the header where it is an EXR.
+pub fn write(film: &Film, output: &Output, options: &WriteOptions, exr: &ExrHeader) -> anyhow::Result<()> {
     let temp = TempFile::beside(&output.path);
     let (w, h, pixels) = (film.width, film.height, &film.pixels[..]);
     match output.format {
         OutputFormat::Exr => {
             let precision = if options.half { ExrPrecision::Half } else { ExrPrecision::Float };
-            strahl_image::write_exr(temp.path(), w, h, pixels, precision)
+            let exr_options = ExrOptions { precision, band: exr.band, text_attributes: exr.text_attributes.clone() };
+            strahl_image::write_exr_with(temp.path(), w, h, pixels, &exr_options)
         }
         OutputFormat::Png => strahl_image::write_png(temp.path(), w, h, pixels, options.png_transform.into()),
     }

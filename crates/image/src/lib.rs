@@ -7,7 +7,9 @@
 //!   write PNG images (app, python);
 //! - [`write_exr`] and [`write_png`] / [`encode_png`]: a linear RGBA
 //!   framebuffer (row-major, row 0 at the top) as a file, by the contract's
-//!   Output rules.
+//!   Output rules; [`write_exr_with`] also writes a band of a taller image
+//!   (contract, Tiles) and text attributes, and [`read_exr_band`] reads
+//!   such a file back.
 //!
 //! Writers write to the path they are given; making that atomic (a
 //! temporary name, then a rename) is the caller's job, because only the
@@ -21,12 +23,14 @@
 //! assert_eq!(&png[1..4], b"PNG");
 //! assert_eq!(strahl_image::encode_8bit(0.5, PngTransform::Srgb), 188);
 //! ```
+mod read_exr_band;
 pub mod srgb;
 mod write_exr;
 mod write_png;
 
+pub use read_exr_band::{ExrBandImage, read_exr_band};
 pub use srgb::{linear_to_srgb, srgb_to_linear};
-pub use write_exr::{ExrPrecision, write_exr};
+pub use write_exr::{ExrBand, ExrOptions, ExrPrecision, write_exr, write_exr_with};
 pub use write_png::{PngTransform, encode_8bit, encode_png, write_png};
 
 /// A pixel buffer that does not hold `width × height` pixels.

@@ -1,4 +1,5 @@
-//! Linear RGBA EXR, values exactly as rendered (contract, Output).
+//! Linear RGBA EXR, values exactly as rendered (contract, Output), whole
+//! images and horizontal bands of one (contract, Tiles).
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
@@ -15,6 +16,25 @@ pub enum ExrPrecision {
     Half,
 }
 
+/// Where the pixels given sit in a taller whole image: rows
+/// `first_row .. first_row + height` of a `width × display_height` image.
+/// The file's display window is the whole image, its data window the band.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ExrBand {
+    pub display_height: u32,
+    pub first_row: u32,
+}
+
+/// How [`write_exr_with`] writes: precision, an optional band, and text
+/// attributes stored in the header (name, value; UTF-8).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ExrOptions {
+    pub precision: ExrPrecision,
+    /// `None`: the pixels are the whole image.
+    pub band: Option<ExrBand>,
+    pub text_attributes: Vec<(String, String)>,
+}
+
 /// Writes a `width × height` linear RGBA image to `path` (created or
 /// truncated): scanlines stored top first, RLE-compressed (lossless, fast;
 /// the black background still compresses). The increasing line order keeps
@@ -26,27 +46,59 @@ pub fn write_exr(
     pixels: &[[f32; 4]],
     precision: ExrPrecision,
 ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    write_exr_with(path, width, height, pixels, &ExrOptions { precision, ..ExrOptions::default() })
+}
+
+/// [`write_exr`] with a band and header attributes: `pixels` holds
+/// `width × height` pixels, rows `band.first_row ..` of the whole image.
+/// The same pixels and options give the same bytes.
+pub fn write_exr_with(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[[f32; 4]],
+    options: &ExrOptions,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     use exr::prelude::*;
     check_size(width, height, pixels)?;
+    let band = options.band.unwrap_or(ExrBand { display_height: height, first_row: 0 });
+    if band.first_row.checked_add(height).is_none_or(|end| end > band.display_height) {
+        return Err(format!(
+            "rows {}..{} do not lie in an image {} rows high",
+            band.first_row,
+            band.first_row as u64 + height as u64,
+            band.display_height
+        )
+        .into());
+    }
     let encoding =
         Encoding { compression: Compression::RLE, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
     let (w, h) = (width as usize, height as usize);
+    let mut layer_attributes =
+        LayerAttributes { layer_position: Vec2(0, i32::try_from(band.first_row)?), ..LayerAttributes::default() };
+    for (name, value) in &options.text_attributes {
+        layer_attributes.other.insert(
+            Text::from_slice_unchecked(name.as_bytes()),
+            AttributeValue::Text(Text::from_slice_unchecked(value.as_bytes())),
+        );
+    }
+    let display = ImageAttributes::new(IntegerBounds::new((0, 0), (w, band.display_height as usize)));
     let px = |p: Vec2<usize>| pixels[p.y() * w + p.x()];
     let file = BufWriter::new(File::create(path)?);
-    match precision {
+    match options.precision {
         ExrPrecision::Half => {
             let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
                 let [r, g, b, a] = px(p);
                 (f16::from_f32(r), f16::from_f32(g), f16::from_f32(b), f16::from_f32(a))
             });
-            Image::from_encoded_channels((w, h), encoding, channels).write().to_buffered(file)?;
+            Image::new(display, Layer::new((w, h), layer_attributes, encoding, channels)).write().to_buffered(file)?;
         }
         ExrPrecision::Float => {
             let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
                 let [r, g, b, a] = px(p);
                 (r, g, b, a)
             });
-            Image::from_encoded_channels((w, h), encoding, channels).write().to_buffered(file)?;
+            Image::new(display, Layer::new((w, h), layer_attributes, encoding, channels)).write().to_buffered(file)?;
         }
     }
     Ok(())
@@ -69,5 +121,14 @@ mod tests {
         )
         .unwrap();
         assert_eq!(image.layer_data.channel_data.pixels, pixels.to_vec());
+    }
+
+    #[test]
+    fn a_band_outside_the_image_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let band = Some(ExrBand { display_height: 3, first_row: 2 });
+        let options = ExrOptions { band, ..ExrOptions::default() };
+        let err = write_exr_with(&dir.path().join("a.exr"), 1, 2, &[[0.0; 4]; 2], &options).unwrap_err();
+        assert_eq!(err.to_string(), "rows 2..4 do not lie in an image 3 rows high");
     }
 }

@@ -17,9 +17,10 @@ pub struct RayCounts {
     pub shadow: u64,
 }
 
-/// Renders `scene` through its active camera. `progress(rows_done, rows)`
-/// is called from worker threads as rows finish. The film is the same bits
-/// whatever rayon pool it runs in.
+/// Renders `scene` through its active camera: the rows of
+/// `settings.row_range()`, so the film is that many rows high.
+/// `progress(rows_done, rows)` is called from worker threads as rows
+/// finish. The film is the same bits whatever rayon pool it runs in.
 pub fn render(
     scene: &Scene,
     bvh: &Bvh,
@@ -27,18 +28,19 @@ pub fn render(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> (Film, RayCounts) {
     let renderer = Renderer::new(scene, bvh, settings);
-    let (w, h) = (settings.width as usize, settings.height as usize);
+    let rows = settings.row_range();
+    let (w, h) = (settings.width as usize, rows.len());
     let mut pixels = vec![[0.0f32; 4]; w * h];
     let rows_done = AtomicUsize::new(0);
     let shadow_rays = AtomicU64::new(0);
-    pixels.par_chunks_mut(w).enumerate().for_each_init(RowScratch::default, |scratch, (j, row)| {
+    pixels.par_chunks_mut(w).enumerate().for_each_init(RowScratch::default, |scratch, (k, row)| {
         let mut shadow = 0;
-        renderer.row(j as u32, row, scratch, &mut shadow);
+        renderer.row(rows.start + k as u32, row, scratch, &mut shadow);
         shadow_rays.fetch_add(shadow, Ordering::Relaxed);
         progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
     });
     let counts = RayCounts { camera: (w * h) as u64 * settings.spp as u64, shadow: shadow_rays.into_inner() };
-    (Film { width: settings.width, height: settings.height, pixels }, counts)
+    (Film { width: settings.width, height: h as u32, pixels }, counts)
 }
 
 /// A row's camera rays and their hits, reused from row to row by a thread.

@@ -1,0 +1,141 @@
+//! Reading back an EXR as [`write_exr_with`](crate::write_exr_with) writes
+//! it: one part, channels R, G, B, A of one type, and a data window that is
+//! a full-width band of the display window (a whole image is one band).
+use std::path::Path;
+
+use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
+
+use crate::ExrPrecision;
+
+/// An image or band read back: `width × height` pixels, rows
+/// `first_row .. first_row + height` of a `width × display_height` image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExrBandImage {
+    pub width: u32,
+    pub height: u32,
+    pub display_height: u32,
+    pub first_row: u32,
+    /// Linear RGBA, row-major, the band's top row first.
+    pub pixels: Vec<[f32; 4]>,
+    pub precision: ExrPrecision,
+    /// The header's text attributes (name, value), sorted by name.
+    pub text_attributes: Vec<(String, String)>,
+}
+
+impl ExrBandImage {
+    /// The text attribute `name`, if the header has one.
+    pub fn text_attribute(&self, name: &str) -> Option<&str> {
+        self.text_attributes.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
+    }
+}
+
+/// Reads `path`; an error says what is not as strahl writes it (the caller
+/// adds the file name).
+pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Error + Send + Sync>> {
+    use exr::prelude::AttributeValue;
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_file(path)?;
+    let [layer] = image.layer_data.as_slice() else {
+        return Err(format!("holds {} parts, not one", image.layer_data.len()).into());
+    };
+    let display = image.attributes.display_window;
+    let (data_x, data_y) = (layer.attributes.layer_position.x(), layer.attributes.layer_position.y());
+    if data_x != display.position.x() || layer.size.width() != display.size.width() {
+        return Err("its data window is not as wide as its display window".into());
+    }
+    let first_row = data_y - display.position.y();
+    if first_row < 0 || first_row as usize + layer.size.height() > display.size.height() {
+        return Err("its data window reaches outside its display window".into());
+    }
+
+    let names: Vec<String> = layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
+    if names != ["A", "B", "G", "R"] {
+        return Err(format!("has channels {}, not R, G, B, A", names.join(", ")).into());
+    }
+    let planes: Vec<(Vec<f32>, ExrPrecision)> = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| match &c.sample_data {
+            FlatSamples::F32(v) => Ok((v.clone(), ExrPrecision::Float)),
+            FlatSamples::F16(v) => Ok((v.iter().map(|h| h.to_f32()).collect(), ExrPrecision::Half)),
+            FlatSamples::U32(_) => Err(format!("channel {} holds integers, not floats", c.name)),
+        })
+        .collect::<Result<_, _>>()?;
+    let precision = planes[0].1;
+    if planes.iter().any(|(_, p)| *p != precision) {
+        return Err("its channels mix half and full floats".into());
+    }
+    let [a, b, g, r] = [&planes[0].0, &planes[1].0, &planes[2].0, &planes[3].0];
+    let pixels = (0..r.len()).map(|i| [r[i], g[i], b[i], a[i]]).collect();
+
+    let mut text_attributes: Vec<(String, String)> = image
+        .attributes
+        .other
+        .iter()
+        .chain(&layer.attributes.other)
+        .filter_map(|(name, value)| match value {
+            AttributeValue::Text(t) => Some((name.to_string(), String::from_utf8_lossy(t.bytes()).into_owned())),
+            _ => None,
+        })
+        .collect();
+    text_attributes.sort();
+    Ok(ExrBandImage {
+        width: u32::try_from(layer.size.width())?,
+        height: u32::try_from(layer.size.height())?,
+        display_height: u32::try_from(display.size.height())?,
+        first_row: first_row as u32,
+        pixels,
+        precision,
+        text_attributes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ExrBand, ExrOptions, write_exr, write_exr_with};
+
+    #[test]
+    fn a_band_reads_back_exactly() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("band.exr");
+        let pixels: Vec<[f32; 4]> = (0..6).map(|i| [i as f32 * 0.1, -1.0, 1e-40, 0.5]).collect();
+        let options = ExrOptions {
+            precision: ExrPrecision::Float,
+            band: Some(ExrBand { display_height: 7, first_row: 4 }),
+            text_attributes: vec![("strahlSettings".into(), "{\"spp\":4,\"scene\":\"süß.gltf\"}".into())],
+        };
+        write_exr_with(&path, 2, 3, &pixels, &options).unwrap();
+        let band = read_exr_band(&path).unwrap();
+        assert_eq!((band.width, band.height, band.display_height, band.first_row), (2, 3, 7, 4));
+        assert_eq!(band.pixels, pixels);
+        assert_eq!(band.precision, ExrPrecision::Float);
+        assert_eq!(band.text_attribute("strahlSettings"), Some("{\"spp\":4,\"scene\":\"süß.gltf\"}"));
+    }
+
+    #[test]
+    fn half_and_whole_images_read_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("half.exr");
+        write_exr(&path, 1, 2, &[[0.5, 0.25, 2.0, 1.0], [0.0, 1.0, 0.0, 0.0]], ExrPrecision::Half).unwrap();
+        let image = read_exr_band(&path).unwrap();
+        assert_eq!((image.height, image.display_height, image.first_row), (2, 2, 0));
+        assert_eq!(image.precision, ExrPrecision::Half);
+        assert_eq!(image.pixels[0], [0.5, 0.25, 2.0, 1.0]);
+        assert!(image.text_attributes.is_empty());
+    }
+
+    #[test]
+    fn a_file_that_is_not_exr_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.exr");
+        std::fs::write(&path, b"not an exr").unwrap();
+        assert!(read_exr_band(&path).is_err());
+    }
+}
