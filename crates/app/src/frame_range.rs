@@ -22,9 +22,14 @@ impl std::fmt::Display for FrameRange {
 /// "A-B" or "A-B:STEP" with 0 ≤ A ≤ B and STEP ≥ 1 (also "A": one frame).
 pub fn parse_frame_range(s: &str) -> Result<FrameRange, String> {
     let (range, step) = match s.split_once(':') {
-        Some((r, st)) => (r, st.trim().parse::<u32>().ok().filter(|&n| n >= 1).ok_or_else(|| {
-            format!("{st:?} is not a step ≥ 1 (expected A-B[:STEP], e.g. 1-240:2)")
-        })?),
+        Some((r, st)) => (
+            r,
+            st.trim()
+                .parse::<u32>()
+                .ok()
+                .filter(|&n| n >= 1)
+                .ok_or_else(|| format!("{st:?} is not a step ≥ 1 (expected A-B[:STEP], e.g. 1-240:2)"))?,
+        ),
         None => (s, 1),
     };
     let number = |part: &str| {

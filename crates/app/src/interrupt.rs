@@ -1,4 +1,5 @@
-//! Ctrl-C: remove every temporary output, exit 130. Outputs are written to
+//! Ctrl-C, and SIGTERM / SIGHUP (Slurm's scancel and time limit, a closed
+//! terminal): remove every temporary output, exit 130. Outputs are written to
 //! a temporary file and renamed, so this is all that is needed for nothing
 //! partial to remain.
 use std::path::{Path, PathBuf};

@@ -5,15 +5,19 @@
 //! exceeded); 2 the command line is invalid (`compare`: also a file
 //! error); 130 interrupted (Ctrl-C); 101 an internal error (a bug).
 mod cmd_compare;
+mod cmd_farm;
 mod cmd_info;
 mod cmd_merge;
 mod cmd_render;
+mod frame_range;
 mod interrupt;
 mod output;
 mod progress;
 mod scene_args;
 mod settings;
 mod settings_record;
+mod slurm_jobs;
+mod slurm_script;
 mod tile;
 
 use std::process::ExitCode;
@@ -39,6 +43,8 @@ enum Command {
     Compare(cmd_compare::CompareArgs),
     /// Join the bands of `render --tile K/N` into the whole image.
     Merge(cmd_merge::MergeArgs),
+    /// Render on a cluster: write (and submit) a job array, one task per frame or tile.
+    Farm(cmd_farm::FarmArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,11 +57,7 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) => {
-            let message = e.to_string();
-            eprintln!(
-                "strahl: {}",
-                message.lines().next().unwrap_or("invalid command line").trim_start_matches("error: ")
-            );
+            eprintln!("strahl: {}", one_line_usage(&e.to_string()));
             return ExitCode::from(2);
         }
     };
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
         Command::Info(args) => cmd_info::run(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => cmd_compare::run(args),
         Command::Merge(args) => cmd_merge::run(args),
+        Command::Farm(args) => cmd_farm::run(args),
     };
     match result {
         Ok(code) => code,
@@ -75,6 +78,19 @@ fn main() -> ExitCode {
             ExitCode::from(if usage { 2 } else { 1 })
         }
     }
+}
+
+/// clap's message in one line: its first line, plus the indented lines
+/// right below it ("the following required arguments were not provided:
+/// --output <FILE>").
+fn one_line_usage(message: &str) -> String {
+    let mut lines = message.lines();
+    let mut text = lines.next().unwrap_or("invalid command line").trim_start_matches("error: ").to_string();
+    for line in lines.take_while(|l| l.starts_with("  ")) {
+        text.push(' ');
+        text.push_str(line.trim());
+    }
+    text
 }
 
 /// A bug must still end in one line, not a backtrace.

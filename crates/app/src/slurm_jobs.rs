@@ -105,9 +105,8 @@ pub fn parse_scontrol(text: &str) -> Vec<TaskEnd> {
     text.lines()
         .filter(|l| !l.trim().is_empty())
         .map(|line| {
-            let field = |key: &str| {
-                line.split_whitespace().find_map(|w| w.strip_prefix(key).and_then(|v| v.strip_prefix('=')))
-            };
+            let field =
+                |key: &str| line.split_whitespace().find_map(|w| w.strip_prefix(key).and_then(|v| v.strip_prefix('=')));
             TaskEnd {
                 // A pending remainder ("4-11%2") has no single index.
                 index: field("ArrayTaskId").and_then(|v| v.parse().ok()),
@@ -125,7 +124,10 @@ fn sacct_tasks(job: &str) -> anyhow::Result<Vec<TaskEnd>> {
         .output()
         .context("cannot run sacct")?;
     if !output.status.success() {
-        bail!("job {job} is no longer known to slurmctld, and sacct cannot say how it ended: {}", one_line(&output.stderr));
+        bail!(
+            "job {job} is no longer known to slurmctld, and sacct cannot say how it ended: {}",
+            one_line(&output.stderr)
+        );
     }
     let tasks = parse_sacct(&String::from_utf8_lossy(&output.stdout));
     if tasks.is_empty() {

@@ -64,11 +64,6 @@ pub fn shell_quote(word: &str) -> String {
     }
 }
 
-/// `words` quoted and joined by spaces.
-pub fn shell_words<S: AsRef<str>>(words: &[S]) -> String {
-    words.iter().map(|w| shell_quote(w.as_ref())).collect::<Vec<_>>().join(" ")
-}
-
 /// A `#SBATCH` value: sbatch splits those lines at blanks, strips quotes,
 /// honours backslash escapes and ends the line at an unquoted `#`, so a
 /// value with any of these is single-quoted with `\` and `'` escaped.
