@@ -236,3 +236,24 @@ fn tile_usage_errors_are_one_line_with_exit_2() {
     let o = strahl(&["merge", "a.exr", "-o", &png]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+/// Slurm's scancel and time limit send SIGTERM: like Ctrl-C, the render
+/// stops with exit 130 and leaves neither the band nor a temporary file.
+#[cfg(unix)]
+#[test]
+fn sigterm_mid_render_leaves_nothing() {
+    let dir = scratch("sigterm");
+    let out = dir.join("band.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_strahl"))
+        .args(["render", &scene("specular_shininess"), "--width", "4000", "--height", "3000", "--spp", "64"])
+        .args(["--tile", "1/2", "--quiet", "-o"])
+        .arg(&out)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "something was left behind");
+}
