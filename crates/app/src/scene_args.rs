@@ -32,6 +32,12 @@ pub struct SceneArgs {
     /// memory, or 8G where that cannot be read).
     #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
+
+    /// Also read external buffers and images from DIR (repeatable). By
+    /// default a scene may only use files inside its own directory tree
+    /// (after resolving `..` and symbolic links).
+    #[arg(long = "allow-path", value_name = "DIR")]
+    pub allow_paths: Vec<PathBuf>,
 }
 
 /// "1234", "512K", "512M", "8G", "1.5GiB": a byte count.
@@ -86,6 +92,7 @@ impl SceneArgs {
             },
             headlight: !self.no_headlight,
             max_memory: Some(self.max_memory()),
+            allow_paths: self.allow_paths.clone(),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The shared reference cases: each reference passes against itself, and
 //! POV-Ray's image passes against the oracle's with the POV-Ray tolerance (the
-//! README says the two agree). Skipped, with a note, where a checkout has no
-//! `shared/refcases` beside it.
+//! README says the two agree). The cases are the repository's copy in
+//! `tests/refcases/`.
 
 mod common;
 
@@ -12,9 +12,7 @@ use strahl_compare::{
 };
 
 fn cases() -> Vec<PathBuf> {
-    let Some(dir) = common::refcases_dir() else {
-        return Vec::new();
-    };
+    let dir = common::refcases_dir();
     let mut cases: Vec<PathBuf> =
         std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.join("case.json").is_file()).collect();
     cases.sort();

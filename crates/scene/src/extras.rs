@@ -4,6 +4,7 @@
 use glam::Vec3;
 use serde_json::{Map, Value};
 
+use crate::material::MAX_SHININESS;
 use crate::{LightOverrides, MaterialOverrides};
 
 /// The keys read from a light's (or a light node's) `extras`.
@@ -28,55 +29,86 @@ fn object(raw: Option<&str>, owner: &str) -> Result<Option<Map<String, Value>>, 
 /// override keys.
 pub(crate) fn light_overrides(raw: Option<&str>, owner: &str) -> Result<(LightOverrides, Vec<String>), String> {
     let Some(map) = object(raw, owner)? else { return Ok((LightOverrides::default(), Vec::new())) };
+    let mut warnings = Vec::new();
+    let mut w = Reader { map: &map, owner, warnings: &mut warnings };
     let overrides = LightOverrides {
-        ambient: color(&map, "ambient", owner)?,
-        diffuse: color(&map, "diffuse", owner)?,
-        specular: color(&map, "specular", owner)?,
-        const_att: non_negative(&map, "constAtt", owner)?,
-        lin_att: non_negative(&map, "linAtt", owner)?,
-        quad_att: non_negative(&map, "quadAtt", owner)?,
+        ambient: w.color("ambient")?,
+        diffuse: w.color("diffuse")?,
+        specular: w.color("specular")?,
+        const_att: w.non_negative("constAtt", f32::MAX)?,
+        lin_att: w.non_negative("linAtt", f32::MAX)?,
+        quad_att: w.non_negative("quadAtt", f32::MAX)?,
     };
-    Ok((overrides, near_misses(&map, &LIGHT_KEYS, owner)))
+    warnings.extend(near_misses(&map, &LIGHT_KEYS, owner));
+    Ok((overrides, warnings))
 }
 
 /// Material overrides from a material's `extras`.
 pub(crate) fn material_overrides(raw: Option<&str>, owner: &str) -> Result<(MaterialOverrides, Vec<String>), String> {
     let Some(map) = object(raw, owner)? else { return Ok((MaterialOverrides::default(), Vec::new())) };
+    let mut warnings = Vec::new();
+    let mut w = Reader { map: &map, owner, warnings: &mut warnings };
     let overrides = MaterialOverrides {
-        ambient: color(&map, "ambient", owner)?,
-        diffuse: color(&map, "diffuse", owner)?,
-        specular: color(&map, "specular", owner)?,
-        shininess: non_negative(&map, "shininess", owner)?,
+        ambient: w.color("ambient")?,
+        diffuse: w.color("diffuse")?,
+        specular: w.color("specular")?,
+        shininess: w.non_negative("shininess", MAX_SHININESS)?,
     };
-    Ok((overrides, near_misses(&map, &MATERIAL_KEYS, owner)))
+    warnings.extend(near_misses(&map, &MATERIAL_KEYS, owner));
+    Ok((overrides, warnings))
 }
 
-/// `[r, g, b]`: three finite numbers ≥ 0.
-fn color(map: &Map<String, Value>, key: &str, owner: &str) -> Result<Option<Vec3>, String> {
-    let Some(value) = map.get(key) else { return Ok(None) };
-    let wrong =
-        || format!("{owner}: extras key \"{key}\" must be [r, g, b] of finite numbers >= 0, not {}", show(value));
-    let Value::Array(items) = value else { return Err(wrong()) };
-    if items.len() != 3 {
-        return Err(wrong());
-    }
-    let mut rgb = [0.0f32; 3];
-    for (slot, item) in rgb.iter_mut().zip(items) {
-        let v = item.as_f64().map(|v| v as f32).ok_or_else(wrong)?;
-        if !v.is_finite() || v < 0.0 {
+/// Reads typed keys of one `extras` object, collecting warnings.
+struct Reader<'a> {
+    map: &'a Map<String, Value>,
+    owner: &'a str,
+    warnings: &'a mut Vec<String>,
+}
+
+impl Reader<'_> {
+    /// `[r, g, b]`: three numbers ≥ 0 (JSON numbers are always finite).
+    fn color(&mut self, key: &str) -> Result<Option<Vec3>, String> {
+        let Some(value) = self.map.get(key) else { return Ok(None) };
+        let wrong = || {
+            format!(
+                "{}: extras key \"{key}\" must be [r, g, b] of finite numbers >= 0, not {}",
+                self.owner,
+                show(value)
+            )
+        };
+        let Value::Array(items) = value else { return Err(wrong()) };
+        if items.len() != 3 {
             return Err(wrong());
         }
-        *slot = v;
+        let mut rgb = [0.0f64; 3];
+        for (slot, item) in rgb.iter_mut().zip(items) {
+            *slot = item.as_f64().filter(|v| v.is_finite() && *v >= 0.0).ok_or_else(wrong)?;
+        }
+        Ok(Some(Vec3::from_array(rgb.map(|v| self.fit(key, v, f32::MAX)))))
     }
-    Ok(Some(Vec3::from_array(rgb)))
-}
 
-/// A finite number ≥ 0.
-fn non_negative(map: &Map<String, Value>, key: &str, owner: &str) -> Result<Option<f32>, String> {
-    let Some(value) = map.get(key) else { return Ok(None) };
-    match value.as_f64().map(|v| v as f32) {
-        Some(v) if v.is_finite() && v >= 0.0 => Ok(Some(v)),
-        _ => Err(format!("{owner}: extras key \"{key}\" must be a finite number >= 0, not {}", show(value))),
+    /// A number ≥ 0, at most `max` (a larger one is clamped to `max`).
+    fn non_negative(&mut self, key: &str, max: f32) -> Result<Option<f32>, String> {
+        let Some(value) = self.map.get(key) else { return Ok(None) };
+        match value.as_f64() {
+            Some(v) if v.is_finite() && v >= 0.0 => Ok(Some(self.fit(key, v, max))),
+            _ => Err(format!("{}: extras key \"{key}\" must be a finite number >= 0, not {}", self.owner, show(value))),
+        }
+    }
+
+    /// `v` as an f32 no larger than `max`; a value that f32 cannot hold is
+    /// clamped to `max`, with a warning (it would otherwise become infinite).
+    fn fit(&mut self, key: &str, v: f64, max: f32) -> f32 {
+        if v > f32::MAX as f64 {
+            let used = if max == f32::MAX { format!("{max:e}, the largest 32-bit float,") } else { format!("{max}") };
+            self.warnings.push(format!(
+                "{}: extras key \"{key}\" = {v:e} is larger than a 32-bit float holds; {used} is used",
+                self.owner
+            ));
+            max
+        } else {
+            v as f32
+        }
     }
 }
 
@@ -124,13 +156,31 @@ mod tests {
         assert!(e.contains("material 'M'") && e.contains("\"diffuse\""), "{e}");
         let e = material_overrides(Some(r#"{"shininess":[1]}"#), "material 'M'").unwrap_err();
         assert!(e.contains("\"shininess\""), "{e}");
-        // f64 that overflows f32: not finite.
-        let e = material_overrides(Some(r#"{"shininess":1e39}"#), "material 'M'").unwrap_err();
-        assert!(e.contains("\"shininess\""), "{e}");
         let e = light_overrides(Some(r#"{"specular":[1,2]}"#), "node 'N'").unwrap_err();
         assert!(e.contains("node 'N'") && e.contains("\"specular\""), "{e}");
         let e = light_overrides(Some(r#"{"linAtt":-1}"#), "node 'N'").unwrap_err();
         assert!(e.contains("\"linAtt\""), "{e}");
+    }
+
+    /// Any finite JSON number is accepted; one that f32 cannot hold is
+    /// clamped to the key's documented range, with a warning.
+    #[test]
+    fn numbers_beyond_f32_are_clamped_with_a_warning() {
+        let (o, w) = material_overrides(Some(r#"{"shininess":1e308,"diffuse":[1e39,0.5,0]}"#), "material 'M'").unwrap();
+        assert_eq!(o.shininess, Some(MAX_SHININESS));
+        assert_eq!(o.diffuse, Some(Vec3::new(f32::MAX, 0.5, 0.0)));
+        assert_eq!(w.len(), 2, "{w:?}");
+        let shininess = w.iter().find(|m| m.contains("\"shininess\"")).unwrap();
+        assert!(
+            shininess.contains("material 'M'") && shininess.contains("1e308") && shininess.contains("10000"),
+            "{w:?}"
+        );
+        let (o, w) = light_overrides(Some(r#"{"quadAtt":1e300}"#), "light 'L'").unwrap();
+        assert_eq!(o.quad_att, Some(f32::MAX));
+        assert_eq!(w.len(), 1);
+        // In range: taken as it is, no warning (also above the PBR cap).
+        let (o, w) = material_overrides(Some(r#"{"shininess":20000}"#), "material 'M'").unwrap();
+        assert_eq!((o.shininess, w.len()), (Some(20000.0), 0));
     }
 
     #[test]

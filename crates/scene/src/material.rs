@@ -2,6 +2,10 @@ use glam::Vec3;
 
 use crate::TextureRef;
 
+/// The largest shininess the PBR mapping gives, and the value an `extras`
+/// shininess too large for an f32 is clamped to.
+pub const MAX_SHININESS: f32 = 10000.0;
+
 /// The sheet's material, as mapped from pbrMetallicRoughness (and `extras`
 /// overrides) by the contract. Colors are linear RGB.
 #[derive(Clone, Debug, PartialEq)]
@@ -51,7 +55,7 @@ impl Material {
     /// ambient = b, diffuse = b(1 − m)/π, s = min(2/max(r, 0.01)⁴ − 2, 10000),
     /// specular = F0 (s + 2)/(2π) with F0 = 0.04(1 − m) + b·m.
     pub fn from_pbr(name: impl Into<String>, base_color: Vec3, metallic: f32, roughness: f32) -> Self {
-        let shininess = (2.0 / roughness.max(0.01).powi(4) - 2.0).min(10000.0);
+        let shininess = (2.0 / roughness.max(0.01).powi(4) - 2.0).min(MAX_SHININESS);
         let phong = map_pbr(base_color, metallic, shininess);
         Material {
             name: name.into(),

@@ -1,16 +1,21 @@
-//! Every `.gltf`/`.glb` under the shared assets either loads or is refused
-//! with a one-line error that names the file; none panics. The assets are
-//! not part of the repository: where they are absent the test says so and
-//! passes.
+//! Every `.gltf`/`.glb` of the real assets either loads or is refused with a
+//! one-line error that names the file; none panics. The repository carries a
+//! small set (`tests/assets/`, each with its SOURCE.txt), which is always
+//! tested; the full `shared/assets` collection is tested too where a
+//! checkout has it beside it (development machines and CI).
 use std::path::{Path, PathBuf};
 
 use strahl_scene::LoadOptions;
 
-/// `../../../shared/assets` from this crate (the development checkout),
-/// else `../shared/assets` from the repository root (CI).
-fn assets_dir() -> Option<PathBuf> {
+/// The repository's `tests/assets`, then `../../../shared/assets` from this
+/// crate (the development checkout), else `../shared/assets` from the
+/// repository root (CI), where present.
+fn asset_dirs() -> Vec<PathBuf> {
     let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
-    [crate_dir.join("../../../shared/assets"), crate_dir.join("../../shared/assets")].into_iter().find(|p| p.is_dir())
+    let shared = [crate_dir.join("../../../shared/assets"), crate_dir.join("../../shared/assets")]
+        .into_iter()
+        .find(|p| p.is_dir());
+    std::iter::once(crate_dir.join("../../tests/assets")).chain(shared).collect()
 }
 
 fn scene_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -28,13 +33,12 @@ fn scene_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn every_shared_asset_loads_or_is_refused_cleanly() {
-    let Some(dir) = assets_dir() else {
-        eprintln!("note: shared/assets not found next to the repository; skipping the real-asset test");
-        return;
-    };
     let mut files = Vec::new();
-    scene_files(&dir, &mut files);
-    assert!(!files.is_empty(), "no glTF files under {}", dir.display());
+    for dir in asset_dirs() {
+        let before = files.len();
+        scene_files(&dir, &mut files);
+        assert!(files.len() > before, "no glTF files under {}", dir.display());
+    }
     let options = LoadOptions { headlight: true, ..Default::default() };
     let mut loaded = 0;
     for file in &files {
@@ -67,5 +71,6 @@ fn every_shared_asset_loads_or_is_refused_cleanly() {
             Err(_) => panic!("{} panicked while loading", file.display()),
         }
     }
-    eprintln!("{loaded} of {} shared assets loaded", files.len());
+    eprintln!("{loaded} of {} assets loaded", files.len());
+    assert!(loaded >= 9, "the repository's own assets all load");
 }

@@ -184,3 +184,46 @@ fn memory_limit_counts_every_drawn_triangle() {
     let ok = g.load(&LoadOptions { max_memory: Some(10 * per), ..defaults() }).unwrap();
     assert_eq!(ok.triangle_count(), 10);
 }
+
+/// External files must resolve inside the scene file's directory tree or an
+/// allowed directory (`--allow-path`): `..`, absolute paths and symbolic
+/// links out of it are errors that name the URI, for buffers and images
+/// alike (an image outside is not a "missing texture" warning).
+#[test]
+fn external_files_are_confined_to_the_scene_directory() {
+    let top = tempfile::tempdir().unwrap();
+    let (scene_dir, outside) = (top.path().join("scene"), top.path().join("outside"));
+    std::fs::create_dir_all(&scene_dir).unwrap();
+    std::fs::create_dir_all(&outside).unwrap();
+
+    // A buffer that leaves the directory.
+    let mut g = Gltf::new();
+    let m = triangle(&mut g);
+    let n = g.node(json!({ "mesh": m }));
+    g.scene(&[n]);
+    g.write_external(&outside, "unused.gltf", "x.bin", "tri.bin");
+    let path = g.write_external(&scene_dir, "scene.gltf", "../outside/tri.bin", "inside.bin");
+    let e = strahl_scene::load(&path, &defaults()).unwrap_err().to_string();
+    assert!(e.starts_with(&path.display().to_string()), "{e}");
+    assert!(e.contains("\"../outside/tri.bin\"") && e.contains("outside the scene's directory"), "{e}");
+    let allowed = LoadOptions { allow_paths: vec![outside.clone()], ..defaults() };
+    assert_eq!(strahl_scene::load(&path, &allowed).unwrap().triangle_count(), 1);
+
+    // An image that leaves it: an error, not a warning, even for a file
+    // that is not an image at all.
+    std::fs::write(outside.join("passwd"), b"root:x:0:0").unwrap();
+    let mut g = Gltf::new();
+    let m = triangle(&mut g);
+    let n = g.node(json!({ "mesh": m }));
+    g.scene(&[n]);
+    let image = g.push("images", json!({ "uri": "../outside/./passwd" }));
+    let texture = g.texture(image, None);
+    g.push("materials", json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": texture } } }));
+    g.json["meshes"][0]["primitives"][0]["material"] = json!(0);
+    let path = g.write_external(&scene_dir, "textured.gltf", "textured.bin", "textured.bin");
+    let e = strahl_scene::load(&path, &defaults()).unwrap_err().to_string();
+    assert!(e.contains("image 0") && e.contains("passwd") && e.contains("outside the scene's directory"), "{e}");
+    // Allowed, it is read, fails to decode, and the scene renders untextured.
+    let scene = strahl_scene::load(&path, &allowed).unwrap();
+    assert!(scene.warnings.iter().any(|w| w.contains("image 0")), "{:?}", scene.warnings);
+}

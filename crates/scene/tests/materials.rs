@@ -88,12 +88,25 @@ fn extras_with_wrong_types_are_errors_naming_material_and_key() {
         (json!({ "specular": [1, "x", 2] }), "specular"),
         (json!({ "shininess": "shiny" }), "shininess"),
         (json!({ "shininess": -1 }), "shininess"),
-        (json!({ "shininess": 1e39 }), "shininess"),
     ] {
         let g = with_material(json!({ "name": "Bad", "extras": extras }));
         let e = g.load(&defaults()).unwrap_err().to_string();
         assert!(e.starts_with("test.gltf: ") && e.contains("'Bad'") && e.contains(&format!("\"{key}\"")), "{e}");
     }
+}
+
+/// Any finite JSON number is a valid value; one that f32 cannot hold is
+/// clamped to the documented range (shininess: 10000) with a warning.
+#[test]
+fn huge_extras_numbers_are_clamped_with_a_warning() {
+    let g = with_material(json!({ "name": "Shiny", "extras": { "shininess": 1e308 } }));
+    let scene = g.load_default();
+    assert_eq!(scene.materials[0].shininess, strahl_scene::MAX_SHININESS);
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("'Shiny'") && w.contains("\"shininess\"") && w.contains("10000")),
+        "{:?}",
+        scene.warnings
+    );
 }
 
 #[test]

@@ -61,18 +61,11 @@ pub fn samples(img: &LinearImage, channel: usize, half: bool) -> FlatSamples {
     if half { FlatSamples::F16(v.into_iter().map(f16::from_f32).collect()) } else { FlatSamples::F32(v) }
 }
 
-/// The shared reference cases, or `None` (with a note on stderr) when this
-/// checkout has none beside it.
-pub fn refcases_dir() -> Option<PathBuf> {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let candidates = [
-        std::env::var_os("STRAHL_REFCASES").map(PathBuf::from),
-        Some(manifest.join("../../../shared/refcases")),
-        Some(manifest.join("../../shared/refcases")),
-    ];
-    let found = candidates.into_iter().flatten().find(|p| p.join("README.md").is_file());
-    if found.is_none() {
-        eprintln!("note: no shared/refcases beside this checkout; skipping the reference-case tests");
+/// The reference cases: the repository's copy in `tests/refcases/` (or the
+/// folder `STRAHL_REFCASES` names, e.g. a newer `shared/refcases`).
+pub fn refcases_dir() -> PathBuf {
+    match std::env::var_os("STRAHL_REFCASES") {
+        Some(dir) => PathBuf::from(dir),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases"),
     }
-    found
 }

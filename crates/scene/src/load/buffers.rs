@@ -1,15 +1,13 @@
 //! The bytes of every glTF buffer: the GLB `BIN` chunk (borrowed, not
 //! copied), `data:` URIs or external `.bin` files.
-use std::borrow::Cow;
-use std::path::Path;
-
 use gltf::json::Root;
+use std::borrow::Cow;
 
 use super::uri;
 
 /// Loads every buffer; each is cut to its `byteLength`, and one shorter
 /// than that is an error naming it.
-pub(crate) fn load<'a>(root: &Root, bin: Option<&'a [u8]>, base: &Path) -> Result<Vec<Cow<'a, [u8]>>, String> {
+pub(crate) fn load<'a>(root: &Root, bin: Option<&'a [u8]>, files: &uri::Files) -> Result<Vec<Cow<'a, [u8]>>, String> {
     let mut bin = bin;
     let mut out = Vec::with_capacity(root.buffers.len());
     for (i, buffer) in root.buffers.iter().enumerate() {
@@ -19,7 +17,7 @@ pub(crate) fn load<'a>(root: &Root, bin: Option<&'a [u8]>, base: &Path) -> Resul
             (None, None) => format!("buffer {i}"),
         };
         let data: Cow<'a, [u8]> = match &buffer.uri {
-            Some(u) => Cow::Owned(uri::read(u, base).map_err(|e| format!("{name}: {e}"))?),
+            Some(u) => Cow::Owned(files.read(u).map_err(|e| format!("{name}: {e}"))?),
             // Only the first buffer without a uri is the GLB's BIN chunk.
             None => Cow::Borrowed(
                 bin.take().ok_or_else(|| format!("{name} has no uri and there is no (further) GLB BIN chunk"))?,

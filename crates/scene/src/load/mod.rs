@@ -40,6 +40,11 @@ pub struct LoadOptions {
     /// take more than this many bytes ([`BYTES_PER_TRIANGLE`] each, counted
     /// from the accessors). `None`: no limit.
     pub max_memory: Option<u64>,
+    /// Directories besides the scene file's own directory tree that
+    /// external buffers and images may be read from (`--allow-path`). A
+    /// URI that resolves (after `..` and symbolic links) anywhere else is
+    /// an error that names it.
+    pub allow_paths: Vec<std::path::PathBuf>,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -52,7 +57,8 @@ pub enum CameraSelect {
 
 /// Loads the scene that `options` selects from a `.gltf` or `.glb` file
 /// (the content decides which, not the extension). External buffers and
-/// images are read relative to the file's directory.
+/// images are read relative to the file's directory, and only from inside
+/// its directory tree or [`LoadOptions::allow_paths`].
 pub fn load(path: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
     let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: path.to_owned(), error })?;
     let base = path.parent().unwrap_or(Path::new("."));
@@ -60,13 +66,15 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
 }
 
 /// Loads from the bytes of a `.gltf` or `.glb` file; `path` names it in
-/// messages and `base` is where its relative URIs point.
+/// messages and `base` is where its relative URIs point (and the directory
+/// tree they must stay in, besides [`LoadOptions::allow_paths`]).
 pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
     let fail = |m: String| LoadError::invalid(path, m);
     let mut warnings = Warnings::default();
     let source = source::parse(bytes, path, &mut warnings)?;
     let root = &source.root;
-    let buffers = buffers::load(root, source.bin, base).map_err(fail)?;
+    let files = uri::Files { base, allowed: &options.allow_paths };
+    let buffers = buffers::load(root, source.bin, &files).map_err(fail)?;
 
     let scene_index = select_scene(root, options.scene).map_err(fail)?;
     let walked = walk::walk(root, scene_index, &buffers, &mut warnings).map_err(fail)?;
@@ -102,7 +110,14 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
     // materials that use it are rendered untextured, with a warning.
     let mut textures = Vec::new();
     let mut slot_to_texture = Vec::new();
-    for result in textures::decode_all(root, &buffers, base, &table.images) {
+    // A file outside the allowed directories is an error, not a missing
+    // texture: refusing it must not depend on whether it decodes.
+    for &i in &table.images.images {
+        if let Some(u) = root.images.get(i).and_then(|image| image.uri.as_deref()).filter(|u| !u.starts_with("data:")) {
+            files.check_confined(u).map_err(|e| fail(format!("image {i}: {e}")))?;
+        }
+    }
+    for result in textures::decode_all(root, &buffers, &files, &table.images) {
         match result {
             Ok(t) => {
                 slot_to_texture.push(Some(textures.len() as u32));

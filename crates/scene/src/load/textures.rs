@@ -3,7 +3,6 @@
 //! [`Texture`]s.
 use std::collections::HashMap;
 use std::io::Cursor;
-use std::path::Path;
 
 use glam::{Affine2, Mat2, Vec2};
 use gltf::json::Root;
@@ -102,15 +101,15 @@ fn map_sampler(s: &gltf::json::texture::Sampler) -> Sampler {
 pub(crate) fn decode_all(
     root: &Root,
     buffers: &Buffers<'_>,
-    base: &Path,
+    files: &uri::Files,
     slots: &ImageSlots,
 ) -> Vec<Result<Texture, String>> {
-    slots.images.par_iter().map(|&i| decode_image(root, buffers, base, i)).collect()
+    slots.images.par_iter().map(|&i| decode_image(root, buffers, files, i)).collect()
 }
 
 /// One glTF image as 8-bit RGB: 16-bit channels are rounded to 8 bits,
 /// grey is replicated, palettes are expanded and alpha is dropped.
-fn decode_image(root: &Root, buffers: &Buffers<'_>, base: &Path, index: usize) -> Result<Texture, String> {
+fn decode_image(root: &Root, buffers: &Buffers<'_>, files: &uri::Files, index: usize) -> Result<Texture, String> {
     let image = root.images.get(index).ok_or_else(|| format!("image {index} does not exist"))?;
     let name = match (&image.name, &image.uri) {
         (Some(n), _) => n.clone(),
@@ -119,7 +118,7 @@ fn decode_image(root: &Root, buffers: &Buffers<'_>, base: &Path, index: usize) -
     };
     let label = format!("image {index} '{name}'");
     let bytes: std::borrow::Cow<'_, [u8]> = match (&image.uri, &image.buffer_view) {
-        (Some(u), _) => uri::read(u, base).map_err(|e| format!("{label}: {e}"))?.into(),
+        (Some(u), _) => files.read(u).map_err(|e| format!("{label}: {e}"))?.into(),
         (None, Some(v)) => {
             let view = root
                 .buffer_views

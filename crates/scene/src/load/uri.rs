@@ -1,25 +1,79 @@
 //! Resolves the `uri` of a buffer or image: base64 `data:` URIs and paths
-//! relative to the glTF file (percent-decoded). Other schemes are refused.
-use std::path::Path;
+//! relative to the glTF file (percent-decoded). Other schemes are refused,
+//! and so is a file outside the scene's directory tree and the allowed
+//! directories ([`Files`]).
+use std::path::{Path, PathBuf};
 
-/// The bytes a URI names. `base` is the directory of the glTF file.
-pub(crate) fn read(uri: &str, base: &Path) -> Result<Vec<u8>, String> {
-    if let Some(rest) = uri.strip_prefix("data:") {
-        let (_, payload) = rest.split_once(";base64,").ok_or_else(|| "a data: URI that is not base64".to_owned())?;
-        return decode_base64(payload);
+/// Where a scene's external files may come from: its own directory (where
+/// relative URIs point) and everything below it, plus the directories the
+/// caller allows (`--allow-path`). Paths are compared after resolving `..`
+/// and symbolic links, so neither can lead outside.
+pub(crate) struct Files<'a> {
+    /// The directory of the glTF file.
+    pub base: &'a Path,
+    pub allowed: &'a [PathBuf],
+}
+
+impl Files<'_> {
+    /// The bytes a URI names.
+    pub(crate) fn read(&self, uri: &str) -> Result<Vec<u8>, String> {
+        if let Some(rest) = uri.strip_prefix("data:") {
+            let (_, payload) =
+                rest.split_once(";base64,").ok_or_else(|| "a data: URI that is not base64".to_owned())?;
+            return decode_base64(payload);
+        }
+        let path = self.resolve(uri)?;
+        std::fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))
     }
-    let relative = if let Some(rest) = uri.strip_prefix("file://") {
-        rest
-    } else if let Some(rest) = uri.strip_prefix("file:") {
-        rest
-    } else if has_scheme(uri) {
-        return Err(format!("unsupported URI scheme in \"{}\"", short(uri)));
-    } else {
-        uri
-    };
-    let decoded = percent_decode(relative)?;
-    let path = base.join(&decoded);
-    std::fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+
+    /// The real path of a file URI, checked to lie inside the scene's
+    /// directory tree or an allowed directory.
+    pub(crate) fn resolve(&self, uri: &str) -> Result<PathBuf, String> {
+        self.try_resolve(uri).map_err(|e| match e {
+            Refused::Unreadable(m) | Refused::Outside(m) => m,
+        })
+    }
+
+    /// Whether a file URI leads outside the allowed directories (`Err`,
+    /// naming it); a URI that cannot be read at all is not this error.
+    pub(crate) fn check_confined(&self, uri: &str) -> Result<(), String> {
+        match self.try_resolve(uri) {
+            Err(Refused::Outside(m)) => Err(m),
+            _ => Ok(()),
+        }
+    }
+
+    fn try_resolve(&self, uri: &str) -> Result<PathBuf, Refused> {
+        let relative = if let Some(rest) = uri.strip_prefix("file://") {
+            rest
+        } else if let Some(rest) = uri.strip_prefix("file:") {
+            rest
+        } else if has_scheme(uri) {
+            return Err(Refused::Unreadable(format!("unsupported URI scheme in \"{}\"", short(uri))));
+        } else {
+            uri
+        };
+        let joined = self.base.join(percent_decode(relative).map_err(Refused::Unreadable)?);
+        let real =
+            joined.canonicalize().map_err(|e| Refused::Unreadable(format!("cannot read {}: {e}", joined.display())))?;
+        let base = self.base.canonicalize().unwrap_or_else(|_| self.base.to_path_buf());
+        let inside = |dir: &Path| dir.canonicalize().is_ok_and(|dir| real.starts_with(dir));
+        if real.starts_with(&base) || self.allowed.iter().any(|dir| inside(dir)) {
+            Ok(real)
+        } else {
+            Err(Refused::Outside(format!(
+                "URI \"{}\" resolves to {}, outside the scene's directory {} (allow a directory with --allow-path DIR)",
+                short(uri),
+                real.display(),
+                base.display()
+            )))
+        }
+    }
+}
+
+enum Refused {
+    Unreadable(String),
+    Outside(String),
 }
 
 /// A URI for messages: data URIs are cut to their header.
@@ -123,6 +177,35 @@ mod tests {
         assert_eq!(decode_base64("AAEC/w==").unwrap(), [0, 1, 2, 255]);
         assert!(decode_base64("aGV*").is_err());
         assert!(decode_base64("aG=Vs").is_err());
+    }
+
+    #[test]
+    fn files_outside_the_scene_directory_are_refused() {
+        let top = tempfile::tempdir().unwrap();
+        let scene_dir = top.path().join("scene");
+        let other = top.path().join("other");
+        std::fs::create_dir_all(scene_dir.join("tex")).unwrap();
+        std::fs::create_dir_all(&other).unwrap();
+        std::fs::write(scene_dir.join("tex/a.bin"), b"inside").unwrap();
+        std::fs::write(other.join("b.bin"), b"outside").unwrap();
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(other.join("b.bin"), scene_dir.join("link.bin")).unwrap();
+        let files = Files { base: &scene_dir, allowed: &[] };
+        assert_eq!(files.read("tex/a.bin").unwrap(), b"inside");
+        assert_eq!(files.read("tex/../tex/a.bin").unwrap(), b"inside");
+        for uri in ["../other/b.bin", "tex/../../other/b.bin", "file:../other/b.bin", "%2E%2E/other/b.bin"] {
+            let e = files.read(uri).unwrap_err();
+            assert!(e.contains(&format!("\"{uri}\"")) && e.contains("outside the scene's directory"), "{e}");
+        }
+        let absolute = other.join("b.bin").display().to_string();
+        assert!(files.read(&absolute).unwrap_err().contains("outside"));
+        #[cfg(unix)]
+        assert!(files.read("link.bin").unwrap_err().contains("outside"), "a symlink is resolved before the check");
+        let allowed = [other.clone()];
+        let files = Files { base: &scene_dir, allowed: &allowed };
+        assert_eq!(files.read("../other/b.bin").unwrap(), b"outside");
+        #[cfg(unix)]
+        assert_eq!(files.read("link.bin").unwrap(), b"outside");
     }
 
     #[test]
