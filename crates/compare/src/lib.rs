@@ -7,6 +7,20 @@
 //!
 //! Images are [`LinearImage`]s: linear light, row 0 on top. Errors name the file
 //! and what is wrong; nothing here prints.
+//!
+//! ```
+//! use strahl_compare::{CompareOptions, LinearImage, compare};
+//! // A reference, and a test image that is the reference at 683× the
+//! // brightness (one rendered with the other light unit).
+//! let reference = LinearImage::from_fn(8, 8, |x, y| [x as f32 / 8.0, y as f32 / 8.0, 0.25]);
+//! let test = reference.scaled(683.0);
+//! let report = compare(&test, &reference, &CompareOptions::default()).unwrap();
+//! assert!(report.all.rmse > 1.0);
+//! // The scale fit finds the factor and says what it probably means.
+//! let k = report.scale_fit.k.unwrap();
+//! assert!((k * 683.0 - 1.0).abs() < 1e-6);
+//! assert!(report.scale_fit.hint.unwrap().contains("683"));
+//! ```
 
 mod bounds;
 mod diff_image;
