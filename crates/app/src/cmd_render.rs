@@ -3,14 +3,14 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use glam::Vec3;
 use strahl_accel::Bvh;
-use strahl_shade::{RenderSettings, render};
+use strahl_shade::render;
 
 use crate::output::{self, PngTransform};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
-use crate::settings::{self, TextureDecodeArg, WriteOptions};
+use crate::image_args::ImageArgs;
+use crate::settings::{self, WriteOptions};
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
@@ -22,29 +22,8 @@ pub struct RenderArgs {
     #[arg(short = 'o', long = "output", value_name = "FILE", required = true)]
     pub outputs: Vec<PathBuf>,
 
-    /// Image width in pixels (default 800, or from --height and the camera's aspectRatio).
-    #[arg(long, value_name = "W", value_parser = clap::value_parser!(u32).range(1..=settings::MAX_SIDE as i64))]
-    pub width: Option<u32>,
-
-    /// Image height in pixels (default: width / the camera's aspectRatio, else width · 3/4).
-    #[arg(long, value_name = "H", value_parser = clap::value_parser!(u32).range(1..=settings::MAX_SIDE as i64))]
-    pub height: Option<u32>,
-
-    /// Samples per pixel: 1 traces the pixel center; N > 1 averages N stratified, jittered samples.
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65_536))]
-    pub spp: u32,
-
-    /// Global ambient intensity, linear RGB, added to the lights' ambient.
-    #[arg(long, value_name = "R,G,B", value_parser = settings::parse_color, default_value = "0,0,0")]
-    pub ambient: Vec3,
-
-    /// Color of rays that hit nothing, linear RGB.
-    #[arg(long, value_name = "R,G,B", value_parser = settings::parse_color, default_value = "0,0,0")]
-    pub background: Vec3,
-
-    /// How base color texels are decoded: srgb (glTF's rule) or raw (value / 255).
-    #[arg(long, value_enum, default_value_t = TextureDecodeArg::Srgb)]
-    pub texture_decode: TextureDecodeArg,
+    #[command(flatten)]
+    pub image: ImageArgs,
 
     /// Write EXR as 16-bit half floats instead of 32-bit floats.
     #[arg(long)]
@@ -80,21 +59,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             eprintln!("strahl: warning: {w}");
         }
     }
-    let (width, height) = settings::image_size(args.width, args.height, scene.active_camera())?;
+    let render_settings = args.image.render_settings(scene.active_camera())?;
+    let (width, height) = (render_settings.width, render_settings.height);
     settings::check_framebuffer(width, height, args.scene.max_memory())?;
 
     let start = Instant::now();
     let bvh = Bvh::build(&scene.positions);
     let build_time = start.elapsed();
 
-    let render_settings = RenderSettings {
-        width,
-        height,
-        spp: args.spp,
-        ambient: args.ambient,
-        background: args.background,
-        texture_decode: args.texture_decode.into(),
-    };
     let progress = Progress::new(height as usize, args.quiet);
     let start = Instant::now();
     let (film, rays) = render(&scene, &bvh, &render_settings, &|done, _| progress.rows_done(done));
@@ -112,7 +84,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         let files: Vec<String> = outputs.iter().map(|o| o.path.display().to_string()).collect();
         eprintln!(
             "strahl: {width}×{height} at {} spp, {} triangles: load {:.2} s, BVH {:.2} s, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
-            args.spp,
+            render_settings.spp,
             scene.triangle_count(),
             load_time.as_secs_f64(),
             build_time.as_secs_f64(),

@@ -5,8 +5,10 @@
 //! exceeded); 2 the command line is invalid (`compare`: also a file
 //! error); 130 interrupted (Ctrl-C); 101 an internal error (a bug).
 mod cmd_compare;
+mod cmd_export;
 mod cmd_info;
 mod cmd_render;
+mod image_args;
 mod interrupt;
 mod output;
 mod progress;
@@ -34,6 +36,9 @@ enum Command {
     /// Compare an image with a reference: error metrics, FLIP, scale fit,
     /// diff image.
     Compare(cmd_compare::CompareArgs),
+    /// Write the scene for POV-Ray 3.7 or Mitsuba 3, mapped for the image
+    /// `render` would make with the same flags.
+    Export(cmd_export::ExportArgs),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +63,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cmd_render::run(args),
         Command::Info(args) => cmd_info::run(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => cmd_compare::run(args),
+        Command::Export(args) => cmd_export::run(args),
     };
     match result {
         Ok(code) => code,
