@@ -6,10 +6,10 @@ use std::time::Instant;
 use strahl_accel::Bvh;
 use strahl_shade::render;
 
+use crate::image_args::ImageArgs;
 use crate::output::{self, PngTransform};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
-use crate::image_args::ImageArgs;
 use crate::settings::{self, WriteOptions};
 
 #[derive(clap::Args, Debug)]

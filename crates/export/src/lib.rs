@@ -104,7 +104,8 @@ pub fn export(scene: &Scene, options: &ExportOptions) -> Result<ExportedFiles, E
 }
 
 fn check_name(name: &str) -> Result<(), ExportError> {
-    let bad = name.is_empty() || name.chars().any(|c| matches!(c, '/' | '\\' | '"' | '<' | '>' | '&') || c.is_control());
+    let bad =
+        name.is_empty() || name.chars().any(|c| matches!(c, '/' | '\\' | '"' | '<' | '>' | '&') || c.is_control());
     if bad {
         return Err(ExportError::BadName(name.to_owned()));
     }

@@ -64,7 +64,8 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
             warnings.add(format!("{label}: range"), "Mitsuba has no range window; written without it");
         }
         if light.specular.max_element() > 0.0 && view.materials().iter().any(|m| m.specular.max_element() > 0.0) {
-            warnings.add(format!("Phong specular (light {i})"), "Mitsuba's diffuse BSDF has no Phong lobe; not written");
+            warnings
+                .add(format!("Phong specular (light {i})"), "Mitsuba's diffuse BSDF has no Phong lobe; not written");
         }
         if light.diffuse.max_element() <= 0.0 {
             continue;
@@ -107,7 +108,10 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
                         };
                         let inner = inner_cone.min(outer);
                         let file = format!("{name}_spot{i}.exr");
-                        files.push(ExportedFile { name: file.clone(), bytes: spot_texture::falloff_texture(inner, outer)? });
+                        files.push(ExportedFile {
+                            name: file.clone(),
+                            bytes: spot_texture::falloff_texture(inner, outer)?,
+                        });
                         let up = if direction.cross(Vec3::Y).length() > 1e-3 { Vec3::Y } else { Vec3::X };
                         let deg = num64((outer as f64).to_degrees());
                         let _ = writeln!(
@@ -152,7 +156,8 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
         let m = &view.materials()[group.material];
         let label = format!("material {} \"{}\"", group.material, quoted_name(&m.name));
         if group.triangles.iter().any(|&t| view.has_vertex_colors(t)) {
-            warnings.add(format!("{label}: COLOR_0 vertex colours"), "not written (the material's own colours are used)");
+            warnings
+                .add(format!("{label}: COLOR_0 vertex colours"), "not written (the material's own colours are used)");
         }
         if m.emissive.max_element() > 0.0 {
             warnings.add(
@@ -161,12 +166,20 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
             );
         }
         let reflectance = m.diffuse * PI;
-        let _ = writeln!(xml, "  <bsdf type=\"twosided\" id=\"material{}\"> <!-- {} -->", group.material, quoted_name(&m.name));
+        let _ = writeln!(
+            xml,
+            "  <bsdf type=\"twosided\" id=\"material{}\"> <!-- {} -->",
+            group.material,
+            quoted_name(&m.name)
+        );
         let _ = writeln!(xml, "    <bsdf type=\"diffuse\">");
         let mut unroll = Unroll::default();
         if let Some(tex_ref) = &m.texture {
             let s = tex_ref.sampler;
-            unroll = Unroll { mirror_s: s.wrap_s == Wrap::MirroredRepeat && s.wrap_t != Wrap::MirroredRepeat, mirror_t: s.wrap_t == Wrap::MirroredRepeat && s.wrap_s != Wrap::MirroredRepeat };
+            unroll = Unroll {
+                mirror_s: s.wrap_s == Wrap::MirroredRepeat && s.wrap_t != Wrap::MirroredRepeat,
+                mirror_t: s.wrap_t == Wrap::MirroredRepeat && s.wrap_s != Wrap::MirroredRepeat,
+            };
             let wrap_of = |w: Wrap| match w {
                 Wrap::Repeat => "repeat",
                 Wrap::ClampToEdge => "clamp",
@@ -182,7 +195,8 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
                 );
             }
             let file = format!("{name}_tex{}.exr", group.material);
-            let bytes = texture_bake::bake(view.texture(tex_ref.texture), settings.texture_decode, reflectance, unroll)?;
+            let bytes =
+                texture_bake::bake(view.texture(tex_ref.texture), settings.texture_decode, reflectance, unroll)?;
             files.push(ExportedFile { name: file.clone(), bytes });
             let filter = if s.mag_filter == Filter::Nearest { "nearest" } else { "bilinear" };
             let _ = writeln!(
@@ -251,7 +265,11 @@ fn write_sensor(xml: &mut String, view: &SceneView, options: &ExportOptions, rea
     };
     let _ = writeln!(xml, "  <sensor type=\"{kind}\">");
     if let Some(yfov) = fov {
-        let _ = writeln!(xml, "    <string name=\"fov_axis\" value=\"y\"/>\n    <float name=\"fov\" value=\"{}\"/>", num64((yfov as f64).to_degrees()));
+        let _ = writeln!(
+            xml,
+            "    <string name=\"fov_axis\" value=\"y\"/>\n    <float name=\"fov\" value=\"{}\"/>",
+            num64((yfov as f64).to_degrees())
+        );
     }
     if let Projection::Orthographic { xmag, ymag } = camera.projection {
         let aspect = settings.width as f32 / settings.height as f32;
@@ -264,7 +282,8 @@ fn write_sensor(xml: &mut String, view: &SceneView, options: &ExportOptions, rea
         // Mitsuba's orthographic sensor spans [−1, 1] along y (aspect along x) in camera space.
         let matrix_scaled = [cx * ymag, cy * ymag, cz];
         let m = matrix_scaled;
-        let values = [m[0].x, m[1].x, m[2].x, t.x, m[0].y, m[1].y, m[2].y, t.y, m[0].z, m[1].z, m[2].z, t.z, 0.0, 0.0, 0.0, 1.0];
+        let values =
+            [m[0].x, m[1].x, m[2].x, t.x, m[0].y, m[1].y, m[2].y, t.y, m[0].z, m[1].z, m[2].z, t.z, 0.0, 0.0, 0.0, 1.0];
         let values: Vec<String> = values.iter().map(|&v| num(v)).collect();
         let _ = writeln!(xml, "    <transform name=\"to_world\"><matrix value=\"{}\"/></transform>", values.join(" "));
     } else {
@@ -272,7 +291,12 @@ fn write_sensor(xml: &mut String, view: &SceneView, options: &ExportOptions, rea
     }
     let near = (reach * 1e-6).max(1e-7);
     let far = reach * 10.0 + 1.0;
-    let _ = writeln!(xml, "    <float name=\"near_clip\" value=\"{}\"/>\n    <float name=\"far_clip\" value=\"{}\"/>", num(near), num(far));
+    let _ = writeln!(
+        xml,
+        "    <float name=\"near_clip\" value=\"{}\"/>\n    <float name=\"far_clip\" value=\"{}\"/>",
+        num(near),
+        num(far)
+    );
     if settings.spp == 1 {
         let _ = writeln!(
             xml,

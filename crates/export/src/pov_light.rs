@@ -72,7 +72,8 @@ mod tests {
 
     #[test]
     fn every_single_and_paired_form_is_the_contracts() {
-        for (c0, c1, c2) in [(0.0, 0.0, 0.0), (2.0, 0.0, 0.0), (1.0, 0.5, 0.0), (0.5, 0.0, 0.25), (0.0, 0.0, 1.0), (0.0, 0.3, 0.0)]
+        for (c0, c1, c2) in
+            [(0.0, 0.0, 0.0), (2.0, 0.0, 0.0), (1.0, 0.5, 0.0), (0.5, 0.0, 0.25), (0.0, 0.0, 1.0), (0.0, 0.3, 0.0)]
         {
             let fade = pov_fade(c0 as f32, c1 as f32, c2 as f32, 10.0);
             assert!(fade.exact);

@@ -35,7 +35,10 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
     let any_specular_light = view.lights().iter().any(|l| l.specular.max_element() > 0.0);
 
     let mut pov = String::new();
-    let _ = writeln!(pov, "// Written by strahl export for POV-Ray 3.7: render with `povray {name}.ini` in this directory.");
+    let _ = writeln!(
+        pov,
+        "// Written by strahl export for POV-Ray 3.7: render with `povray {name}.ini` in this directory."
+    );
     let _ = writeln!(pov, "#version 3.7;");
     let ambient_light = settings.ambient + view.lights().iter().map(|l| l.ambient).sum::<Vec3>();
     let _ = writeln!(pov, "global_settings {{ assumed_gamma 1.0 ambient_light rgb {} }}", pov3(ambient_light));
@@ -82,12 +85,10 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
                 "POV-Ray's fade has one power; written as constAtt + quadAtt·d² (linAtt dropped)",
             );
         }
-        let mut color = DVec3::from(light.diffuse.as_dvec3()) * fade.color_scale;
-        let mut body = String::new();
-        match light.kind {
-            LightKind::Point { position } => {
-                let _ = write!(body, "{}", pov3(position));
-            }
+        let mut color = light.diffuse.as_dvec3() * fade.color_scale;
+        // POV-Ray wants the location and colour first, then the modifiers.
+        let (location, modifiers) = match light.kind {
+            LightKind::Point { position } => (pov3(position), String::new()),
             LightKind::Spot { position, direction, inner_cone, outer_cone } => {
                 if inner_cone != outer_cone {
                     warnings.add(
@@ -95,26 +96,34 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
                         "POV-Ray's spotlight ramps by 3t² − 2t³ between radius and falloff, not KHR's t²; written with radius = inner cone, falloff = outer cone",
                     );
                 }
-                let _ = write!(
-                    body,
-                    "{} spotlight point_at {} radius {} falloff {} tightness 0",
-                    pov3(position),
+                let m = format!(
+                    " spotlight point_at {} radius {} falloff {} tightness 0",
                     pov3(position + direction),
                     num64((inner_cone as f64).to_degrees()),
                     num64((outer_cone as f64).to_degrees())
                 );
+                (pov3(position), m)
             }
             LightKind::Directional { direction } => {
                 if light.lin_att > 0.0 || light.quad_att > 0.0 {
                     color = DVec3::ZERO; // f_att(∞) = 0
                 }
                 // A parallel light still has a location: far enough that every
-                // surface is in front of it.
-                let far = (lo + hi) * 0.5 - direction * (1000.0 * size);
-                let _ = write!(body, "{} parallel point_at {}", pov3(far), pov3(far + direction));
+                // surface is in front of it, in f64 so that point_at − location
+                // is the direction to f32 precision.
+                let centre = ((lo + hi) * 0.5).as_dvec3();
+                let far = centre - direction.as_dvec3() * (1000.0 * size as f64);
+                let v = |d: DVec3| format!("<{}, {}, {}>", num64(d.x), num64(d.y), num64(d.z));
+                (v(far), format!(" parallel point_at {}", v(centre)))
             }
-        }
-        let _ = write!(pov, "light_source {{ {body} color rgb <{}, {}, {}>", num64(color.x), num64(color.y), num64(color.z));
+        };
+        let _ = write!(
+            pov,
+            "light_source {{ {location} color rgb <{}, {}, {}>{modifiers}",
+            num64(color.x),
+            num64(color.y),
+            num64(color.z)
+        );
         if let (Some((d, p)), false) = (fade.fade, matches!(light.kind, LightKind::Directional { .. })) {
             let _ = write!(pov, " fade_distance {} fade_power {}", num64(d), num64(p));
         }
@@ -128,7 +137,8 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
         let m = &view.materials()[group.material];
         let label = format!("material {} \"{}\"", group.material, quoted_name(&m.name));
         if group.triangles.iter().any(|&t| view.has_vertex_colors(t)) {
-            warnings.add(format!("{label}: COLOR_0 vertex colours"), "not written (the material's own colours are used)");
+            warnings
+                .add(format!("{label}: COLOR_0 vertex colours"), "not written (the material's own colours are used)");
         }
         let (texture_file, unroll) = match &m.texture {
             Some(tex_ref) => {
@@ -141,17 +151,28 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
                         );
                     }
                 }
-                let unroll = Unroll { mirror_s: s.wrap_s == Wrap::MirroredRepeat, mirror_t: s.wrap_t == Wrap::MirroredRepeat };
+                let unroll =
+                    Unroll { mirror_s: s.wrap_s == Wrap::MirroredRepeat, mirror_t: s.wrap_t == Wrap::MirroredRepeat };
                 let file = format!("{name}_tex{}.exr", group.material);
                 let pigment = pigment_of(m);
-                let bytes = texture_bake::bake(view.texture(tex_ref.texture), settings.texture_decode, pigment, unroll)?;
+                let bytes =
+                    texture_bake::bake(view.texture(tex_ref.texture), settings.texture_decode, pigment, unroll)?;
                 files.push(ExportedFile { name: file.clone(), bytes });
                 (Some((file, s.mag_filter)), unroll)
             }
             None => (None, Unroll::default()),
         };
         unrolls[group.material] = unroll;
-        write_material(&mut pov, group.material, m, texture_file, ambient_light, any_specular_light, &label, &mut warnings);
+        write_material(
+            &mut pov,
+            group.material,
+            m,
+            texture_file,
+            ambient_light,
+            any_specular_light,
+            &label,
+            &mut warnings,
+        );
     }
 
     // Meshes.
@@ -326,7 +347,11 @@ fn write_material(
 fn write_camera(pov: &mut String, view: &SceneView, width: u32, height: u32) {
     let camera = view.camera();
     let m = camera.world_from_camera;
-    let (x, y, z) = (DVec3::from(Vec3::from(m.matrix3.x_axis)), DVec3::from(Vec3::from(m.matrix3.y_axis)), DVec3::from(Vec3::from(m.matrix3.z_axis)));
+    let (x, y, z) = (
+        DVec3::from(Vec3::from(m.matrix3.x_axis)),
+        DVec3::from(Vec3::from(m.matrix3.y_axis)),
+        DVec3::from(Vec3::from(m.matrix3.z_axis)),
+    );
     let aspect = width as f64 / height as f64;
     let v = |d: DVec3| format!("<{}, {}, {}>", num64(d.x), num64(d.y), num64(d.z));
     let location = pov3(camera.position());
@@ -365,7 +390,11 @@ fn ini_file(name: &str, settings: &strahl_shade::RenderSettings) -> String {
         let _ = writeln!(ini, "Antialias=Off");
     } else {
         let depth = (settings.spp as f64).sqrt().ceil() as u32;
-        let _ = writeln!(ini, "Antialias=On\nSampling_Method=1\nAntialias_Threshold=0\nAntialias_Depth={}\nJitter=On", depth.clamp(1, 9));
+        let _ = writeln!(
+            ini,
+            "Antialias=On\nSampling_Method=1\nAntialias_Threshold=0\nAntialias_Depth={}\nJitter=On",
+            depth.clamp(1, 9)
+        );
     }
     ini
 }

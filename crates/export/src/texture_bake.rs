@@ -77,11 +77,8 @@ mod tests {
     fn decode_matches_the_renderer() {
         let table = strahl_shade::TexelDecode::new(TextureDecode::Srgb);
         let tex = Texture { name: "t".into(), width: 1, height: 1, texels: vec![[200, 10, 0]] };
-        let r = strahl_scene::TextureRef {
-            texture: 0,
-            sampler: Default::default(),
-            transform: glam::Affine2::IDENTITY,
-        };
+        let r =
+            strahl_scene::TextureRef { texture: 0, sampler: Default::default(), transform: glam::Affine2::IDENTITY };
         let v = table.sample(&tex, &r, glam::Vec2::splat(0.5));
         let d = |c| decode_channel(c, TextureDecode::Srgb);
         assert_eq!(v, Vec3::new(d(200), d(10), d(0)));
