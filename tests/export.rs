@@ -293,3 +293,61 @@ fn a_blender_export_renders_in_both_targets() {
         assert!(image.rgb.iter().flatten().all(|c| c.is_finite()));
     }
 }
+
+/// tests/refcases/texture_nearest (texture coordinates −0.25 … 1.25) with
+/// other samplers: MIRRORED_REPEAT (unrolled into a doubled image) through
+/// both targets, CLAMP_TO_EDGE through Mitsuba; against `strahl render`.
+#[test]
+fn texture_wrap_modes_match_strahl() {
+    const REPEAT: u32 = 10497;
+    const CLAMP: u32 = 33071;
+    const MIRROR: u32 = 33648;
+    const NEAREST: u32 = 9728;
+    const LINEAR: u32 = 9729;
+    let case: Value = serde_json::from_str(
+        &std::fs::read_to_string(repo().join("tests/refcases/texture_nearest/scene.gltf")).unwrap(),
+    )
+    .unwrap();
+    let tol =
+        Tolerance { abs: 0.002, rel: 0.002, rmse: 0.001, max_bad: 0.005, max_bad_interior: 0.0005, edge_jump: 0.02 };
+    let runs = [
+        ("povray", MIRROR, MIRROR, NEAREST),
+        ("povray", MIRROR, REPEAT, LINEAR),
+        ("mitsuba", MIRROR, REPEAT, LINEAR),
+        ("mitsuba", CLAMP, CLAMP, LINEAR),
+    ];
+    let mut failures = vec![];
+    for (target, wrap_s, wrap_t, filter) in runs {
+        if (target == "povray" && !has_povray()) || (target == "mitsuba" && !has_mitsuba()) {
+            continue;
+        }
+        let dir = scratch(&format!("wrap_{target}_{wrap_s}_{wrap_t}_{filter}"));
+        let mut g = case.clone();
+        g["samplers"] = json!([{"magFilter": filter, "wrapS": wrap_s, "wrapT": wrap_t}]);
+        if target == "mitsuba" {
+            // Mitsuba has no ambient and only inverse-square point lights.
+            g["materials"][0]["extras"]["ambient"] = json!([0, 0, 0]);
+            for light in g["extensions"]["KHR_lights_punctual"]["lights"].as_array_mut().unwrap() {
+                light.as_object_mut().unwrap().remove("extras");
+                light["intensity"] = json!(683.0 * 20.0);
+            }
+        }
+        let scene = dir.join("scene.gltf");
+        std::fs::write(&scene, serde_json::to_string(&g).unwrap()).unwrap();
+        let main = dir.join(if target == "povray" { "s.pov" } else { "s.xml" });
+        let o = export(&scene, target, &main, &["--strict"]);
+        assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+        let image = read_image(&if target == "povray" { render_povray(&main) } else { render_mitsuba(&main) }).unwrap();
+        let reference = render_strahl(&scene, &dir.join("strahl.exr"));
+        let v = refcase_verdict(&image, &reference, &tol, Some(&reference)).unwrap();
+        let m = compute_metrics(&image, &reference, None, 0.01, None);
+        eprintln!(
+            "wrap s {wrap_s} t {wrap_t} filter {filter} ({target} vs strahl): bad {}, rmse {:.2e}, max |err| {:.2e}",
+            v.bad, m.rmse, m.max_abs
+        );
+        if !v.passed {
+            failures.push(format!("{target} wrap {wrap_s}/{wrap_t} filter {filter}: {}", v.failures.join("; ")));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
