@@ -4,7 +4,7 @@
 //! carry), so that the target filters the same linear values strahl does.
 use glam::Vec3;
 use strahl_scene::Texture;
-use strahl_shade::{TextureDecode, srgb_to_linear};
+use strahl_shade::TextureDecode;
 
 use crate::ExportError;
 
@@ -25,12 +25,11 @@ impl Unroll {
     }
 }
 
-/// One 8-bit channel value → linear, exactly as strahl's lookup table.
-pub fn decode_channel(c: u8, decode: TextureDecode) -> f32 {
-    let c = c as f32 / 255.0;
+/// Every 8-bit channel value → linear, exactly as strahl's lookup table.
+pub fn decode_table(decode: TextureDecode) -> [f32; 256] {
     match decode {
-        TextureDecode::Srgb => srgb_to_linear(c),
-        TextureDecode::Raw => c,
+        TextureDecode::Srgb => strahl_image::srgb::decode_table_8bit(),
+        TextureDecode::Raw => std::array::from_fn(|i| i as f32 / 255.0),
     }
 }
 
@@ -40,9 +39,10 @@ pub fn bake(texture: &Texture, decode: TextureDecode, factor: Vec3, unroll: Unro
     let out_w = if unroll.mirror_s { 2 * w } else { w };
     let out_h = if unroll.mirror_t { 2 * h } else { h };
     let mirror = |k: usize, n: usize| if k >= n { 2 * n - 1 - k } else { k };
+    let table = decode_table(decode);
     encode_exr(out_w, out_h, &texture.name, |x, y| {
         let [r, g, b] = texture.texels[mirror(y, h) * w + mirror(x, w)];
-        let v = Vec3::new(decode_channel(r, decode), decode_channel(g, decode), decode_channel(b, decode)) * factor;
+        let v = Vec3::new(table[r as usize], table[g as usize], table[b as usize]) * factor;
         v.to_array()
     })
 }
@@ -80,9 +80,9 @@ mod tests {
         let r =
             strahl_scene::TextureRef { texture: 0, sampler: Default::default(), transform: glam::Affine2::IDENTITY };
         let v = table.sample(&tex, &r, glam::Vec2::splat(0.5));
-        let d = |c| decode_channel(c, TextureDecode::Srgb);
-        assert_eq!(v, Vec3::new(d(200), d(10), d(0)));
-        assert_eq!(decode_channel(51, TextureDecode::Raw), 0.2);
+        let d = decode_table(TextureDecode::Srgb);
+        assert_eq!(v, Vec3::new(d[200], d[10], d[0]));
+        assert_eq!(decode_table(TextureDecode::Raw)[51], 0.2);
     }
 
     #[test]
