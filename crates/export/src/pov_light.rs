@@ -16,9 +16,11 @@ pub struct PovFade {
 
 /// How small the fade distance of a pure c1 or c2 attenuation is, as a
 /// fraction of the scene's size: with D that small, 2/(1 + (d/D)^p) · 1/(2·c·D^p)
-/// = 1/(c·(D^p + d^p)) differs from 1/(c·d^p) by a relative (D/d)^p, far
-/// below float precision at any distance where a surface is lit.
-pub const TINY_FADE: f64 = 1e-6;
+/// = 1/(c·(D^p + d^p)) differs from 1/(c·d^p) by a relative (D/d)^p: below
+/// 10⁻⁶ (p = 1) and 10⁻¹² (p = 2) wherever d is over 1/1000 of the scene
+/// size. (POV-Ray computes the fade in double precision; the colour,
+/// 1/(2·c·D^p) times the light's, stays far inside the float range.)
+pub const TINY_FADE: f64 = 1e-9;
 
 /// f_att for c0, c1, c2 ≥ 0 (POV-Ray form). `scene_size` is a length of
 /// the order of the scene's extent (fixes D for a pure inverse power).
@@ -79,7 +81,7 @@ mod tests {
             assert!(fade.exact);
             for d in [0.05, 0.7, 3.0, 40.0] {
                 let (want, got) = (f_att(c0, c1, c2, d), fade.factor(d));
-                assert!((got - want).abs() <= 1e-8 * want, "c = ({c0}, {c1}, {c2}), d = {d}: {got} vs {want}");
+                assert!((got - want).abs() <= 1e-6 * want, "c = ({c0}, {c1}, {c2}), d = {d}: {got} vs {want}");
             }
         }
     }

@@ -89,16 +89,15 @@ mod tests {
     fn mirrored_unroll_reads_back_mirrored() {
         let tex = Texture { name: "t".into(), width: 2, height: 1, texels: vec![[255, 0, 0], [0, 255, 0]] };
         let bytes = bake(&tex, TextureDecode::Raw, Vec3::ONE, Unroll { mirror_s: true, mirror_t: false }).unwrap();
+        let path = std::env::temp_dir().join(format!("strahl-export-bake-{}.exr", std::process::id()));
+        std::fs::write(&path, &bytes).unwrap();
         let image = exr::prelude::read_first_rgba_layer_from_file(
-            {
-                let p = std::env::temp_dir().join(format!("strahl-export-bake-{}.exr", std::process::id()));
-                std::fs::write(&p, &bytes).unwrap();
-                p
-            },
+            &path,
             |res, _| vec![[0.0f32; 3]; res.width() * res.height()],
             |px: &mut Vec<[f32; 3]>, pos, (r, g, b, _a): (f32, f32, f32, f32)| px[pos.y() * 4 + pos.x()] = [r, g, b],
-        )
-        .unwrap();
+        );
+        let _ = std::fs::remove_file(&path);
+        let image = image.unwrap();
         let px = &image.layer_data.channel_data.pixels;
         assert_eq!(px, &vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]);
     }
