@@ -295,8 +295,9 @@ fn a_blender_export_renders_in_both_targets() {
 }
 
 /// tests/refcases/texture_nearest (texture coordinates −0.25 … 1.25) with
-/// other samplers: MIRRORED_REPEAT (unrolled into a doubled image) through
-/// both targets, CLAMP_TO_EDGE through Mitsuba; against `strahl render`.
+/// other samplers through both targets, against `strahl render`:
+/// MIRRORED_REPEAT and CLAMP_TO_EDGE (POV-Ray: unrolled images; Mitsuba: its
+/// own wrap modes, unrolled where s and t differ).
 #[test]
 fn texture_wrap_modes_match_strahl() {
     const REPEAT: u32 = 10497;
@@ -313,8 +314,11 @@ fn texture_wrap_modes_match_strahl() {
     let runs = [
         ("povray", MIRROR, MIRROR, NEAREST),
         ("povray", MIRROR, REPEAT, LINEAR),
+        ("povray", CLAMP, CLAMP, LINEAR),
+        ("povray", CLAMP, MIRROR, NEAREST),
         ("mitsuba", MIRROR, REPEAT, LINEAR),
         ("mitsuba", CLAMP, CLAMP, LINEAR),
+        ("mitsuba", MIRROR, CLAMP, NEAREST),
     ];
     let mut failures = vec![];
     for (target, wrap_s, wrap_t, filter) in runs {

@@ -176,23 +176,33 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
         let mut unroll = Unroll::default();
         if let Some(tex_ref) = &m.texture {
             let s = tex_ref.sampler;
-            unroll = Unroll {
-                mirror_s: s.wrap_s == Wrap::MirroredRepeat && s.wrap_t != Wrap::MirroredRepeat,
-                mirror_t: s.wrap_t == Wrap::MirroredRepeat && s.wrap_s != Wrap::MirroredRepeat,
-            };
             let wrap_of = |w: Wrap| match w {
                 Wrap::Repeat => "repeat",
                 Wrap::ClampToEdge => "clamp",
                 Wrap::MirroredRepeat => "mirror",
             };
-            // After unrolling a lone mirrored axis it repeats.
-            let ws = if unroll.mirror_s { Wrap::Repeat } else { s.wrap_s };
-            let wt = if unroll.mirror_t { Wrap::Repeat } else { s.wrap_t };
-            if ws != wt {
-                warnings.add(
-                    format!("{label}: texture wraps {:?} on s and {:?} on t", s.wrap_s, s.wrap_t),
-                    format!("Mitsuba's bitmap has one wrap mode; written as {}", wrap_of(ws)),
-                );
+            // Mitsuba's bitmap has one wrap mode: two different ones are
+            // unrolled into an image read with REPEAT.
+            let mut ws = s.wrap_s;
+            if s.wrap_s != s.wrap_t {
+                let texture = view.texture(tex_ref.texture);
+                let coords: Vec<Vec2> = group
+                    .triangles
+                    .iter()
+                    .flat_map(|&t| view.triangle(t).uv.map(|uv| tex_ref.transform_uv(uv)))
+                    .collect();
+                let (u, too_long) = texture_bake::unroll_all(s, (texture.width, texture.height), &coords);
+                unroll = u;
+                ws = Wrap::Repeat;
+                if too_long.iter().any(|&f| f) {
+                    warnings.add(
+                        format!("{label}: texture wraps {:?} on s and {:?} on t", s.wrap_s, s.wrap_t),
+                        format!(
+                            "the clamped range would exceed {} texels when unrolled; written as repeat",
+                            texture_bake::MAX_UNROLLED_SIDE
+                        ),
+                    );
+                }
             }
             let file = format!("{name}_tex{}.exr", group.material);
             let bytes =
@@ -220,10 +230,10 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
         let _ = writeln!(xml, "    </bsdf>\n  </bsdf>");
 
         let tris: Vec<_> = group.triangles.iter().map(|&t| view.triangle(t)).collect();
-        let uvs: Option<Vec<[Vec2; 3]>> = m.texture.as_ref().map(|tex_ref| {
-            let scale = unroll.uv_scale();
-            tris.iter().map(|t| t.uv.map(|uv| tex_ref.transform_uv(uv) * scale)).collect()
-        });
+        let uvs: Option<Vec<[Vec2; 3]>> = m
+            .texture
+            .as_ref()
+            .map(|tex_ref| tris.iter().map(|t| t.uv.map(|uv| unroll.map_uv(tex_ref.transform_uv(uv)))).collect());
         let file = format!("{name}_mesh{}.ply", group.material);
         files.push(ExportedFile { name: file.clone(), bytes: ply::encode(&tris, uvs.as_deref()) });
         let _ = writeln!(

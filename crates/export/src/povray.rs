@@ -17,7 +17,7 @@
 use std::fmt::Write as _;
 
 use glam::{DVec3, Vec2, Vec3};
-use strahl_scene::{Filter, LightKind, Material, Projection, Wrap};
+use strahl_scene::{Filter, LightKind, Material, Projection};
 
 use crate::numbers::{num, num64, pov2, pov3, quoted_name};
 use crate::scene_view::SceneView;
@@ -142,23 +142,31 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
         }
         let (texture_file, unroll) = match &m.texture {
             Some(tex_ref) => {
-                let s = tex_ref.sampler;
-                for (axis, wrap) in [("s", s.wrap_s), ("t", s.wrap_t)] {
-                    if wrap == Wrap::ClampToEdge {
+                let texture = view.texture(tex_ref.texture);
+                let coords: Vec<Vec2> = group
+                    .triangles
+                    .iter()
+                    .flat_map(|&t| view.triangle(t).uv.map(|uv| tex_ref.transform_uv(uv)))
+                    .collect();
+                // POV-Ray image maps only repeat: every other wrap is unrolled.
+                let (unroll, too_long) =
+                    texture_bake::unroll_all(tex_ref.sampler, (texture.width, texture.height), &coords);
+                for (axis, failed) in ["s", "t"].into_iter().zip(too_long) {
+                    if failed {
                         warnings.add(
-                            format!("{label}: texture wrap CLAMP_TO_EDGE on {axis}"),
-                            "POV-Ray image maps only repeat; written as REPEAT",
+                            format!("{label}: texture wrap CLAMP_TO_EDGE on {axis} over a long coordinate range"),
+                            format!(
+                                "the unrolled image would exceed {} texels; written as REPEAT",
+                                texture_bake::MAX_UNROLLED_SIDE
+                            ),
                         );
                     }
                 }
-                let unroll =
-                    Unroll { mirror_s: s.wrap_s == Wrap::MirroredRepeat, mirror_t: s.wrap_t == Wrap::MirroredRepeat };
                 let file = format!("{name}_tex{}.exr", group.material);
                 let pigment = pigment_of(m);
-                let bytes =
-                    texture_bake::bake(view.texture(tex_ref.texture), settings.texture_decode, pigment, unroll)?;
+                let bytes = texture_bake::bake(texture, settings.texture_decode, pigment, unroll)?;
                 files.push(ExportedFile { name: file.clone(), bytes });
-                (Some((file, s.mag_filter)), unroll)
+                (Some((file, tex_ref.sampler.mag_filter)), unroll)
             }
             None => (None, Unroll::default()),
         };
@@ -197,11 +205,11 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
         }
         let _ = writeln!(inc, "\n  }}");
         if let Some(tex_ref) = &m.texture {
-            let scale = unrolls[group.material].uv_scale();
+            let unroll = unrolls[group.material];
             let _ = write!(inc, "  uv_vectors {{ {}", 3 * n);
             for t in &tris {
                 for uv in t.uv {
-                    let st = tex_ref.transform_uv(uv) * scale;
+                    let st = unroll.map_uv(tex_ref.transform_uv(uv));
                     let _ = write!(inc, ",\n    {}", pov2(Vec2::new(st.x, 1.0 - st.y)));
                 }
             }
