@@ -281,14 +281,11 @@ fn write_sensor(xml: &mut String, view: &SceneView, options: &ExportOptions, rea
             num64((yfov as f64).to_degrees())
         );
     }
-    if let Projection::Orthographic { xmag, ymag } = camera.projection {
-        let aspect = settings.width as f32 / settings.height as f32;
-        if (xmag / ymag - aspect).abs() > 1e-5 * aspect {
-            warnings.add(
-                format!("orthographic camera xmag {} ymag {}", num(xmag), num(ymag)),
-                "Mitsuba's orthographic sensor keeps the image aspect; written with ymag",
-            );
-        }
+    if let Projection::Orthographic { ymag, .. } = camera.projection {
+        warnings.add(
+            "orthographic camera",
+            "written as Mitsuba's orthographic sensor scaled by ymag; its view has been seen to differ from strahl's: not a verified reference",
+        );
         // Mitsuba's orthographic sensor spans [−1, 1] along y (aspect along x) in camera space.
         let matrix_scaled = [cx * ymag, cy * ymag, cz];
         let m = matrix_scaled;

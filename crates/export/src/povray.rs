@@ -55,7 +55,7 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
     } else {
         let _ = writeln!(pov, "background {{ rgbt <0, 0, 0, 1> }}");
     }
-    write_camera(&mut pov, view, settings.width, settings.height);
+    write_camera(&mut pov, view, settings.width, settings.height, &mut warnings);
 
     for (i, light) in view.lights().iter().enumerate() {
         let label = light_label(i, &light.name);
@@ -352,7 +352,7 @@ fn write_material(
 /// through screen point (x, y) ∈ [−0.5, 0.5]² is direction + x·right + y·up,
 /// the contract's M·(x', y', −1) for right = 2·tan(yfov/2)·(W/H)·M x̂ and
 /// up = 2·tan(yfov/2)·M ŷ. No look_at, so POV-Ray's handedness never enters.
-fn write_camera(pov: &mut String, view: &SceneView, width: u32, height: u32) {
+fn write_camera(pov: &mut String, view: &SceneView, width: u32, height: u32, warnings: &mut Warnings) {
     let camera = view.camera();
     let m = camera.world_from_camera;
     let (x, y, z) = (
@@ -374,13 +374,19 @@ fn write_camera(pov: &mut String, view: &SceneView, width: u32, height: u32) {
                 v(y * (2.0 * t))
             )
         }
-        Projection::Orthographic { xmag, ymag } => writeln!(
-            pov,
-            "camera {{ orthographic location {location} direction {} right {} up {} }}",
-            v(-z),
-            v(x * (2.0 * xmag as f64)),
-            v(y * (2.0 * ymag as f64))
-        ),
+        Projection::Orthographic { xmag, ymag } => {
+            warnings.add(
+                "orthographic camera",
+                "written as POV-Ray's orthographic camera; its pixels' rays match strahl's, but its shading has been seen to differ by a constant factor: not a verified reference",
+            );
+            writeln!(
+                pov,
+                "camera {{ orthographic location {location} direction {} right {} up {} }}",
+                v(-z),
+                v(x * (2.0 * xmag as f64)),
+                v(y * (2.0 * ymag as f64))
+            )
+        }
     };
 }
 
