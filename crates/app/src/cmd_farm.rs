@@ -112,7 +112,7 @@ fn run_slurm(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
                     out.path.display()
                 )));
             }
-            if let Some(h) = render.height.filter(|&h| *n > h) {
+            if let Some(h) = render.image.height.filter(|&h| *n > h) {
                 return Err(usage(format!("--tiles {n}: the image is only {h} rows high")));
             }
         }

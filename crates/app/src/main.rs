@@ -5,11 +5,13 @@
 //! exceeded); 2 the command line is invalid (`compare`: also a file
 //! error); 130 interrupted (Ctrl-C); 101 an internal error (a bug).
 mod cmd_compare;
+mod cmd_export;
 mod cmd_farm;
 mod cmd_info;
 mod cmd_merge;
 mod cmd_render;
 mod frame_range;
+mod image_args;
 mod interrupt;
 mod output;
 mod progress;
@@ -41,6 +43,9 @@ enum Command {
     /// Compare an image with a reference: error metrics, FLIP, scale fit,
     /// diff image.
     Compare(cmd_compare::CompareArgs),
+    /// Write the scene for POV-Ray 3.7 or Mitsuba 3, mapped for the image
+    /// `render` would make with the same flags.
+    Export(cmd_export::ExportArgs),
     /// Join the bands of `render --tile K/N` into the whole image.
     Merge(cmd_merge::MergeArgs),
     /// Render on a cluster: write (and submit) a job array, one task per frame or tile.
@@ -65,6 +70,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cmd_render::run(args),
         Command::Info(args) => cmd_info::run(args).map(|()| ExitCode::SUCCESS),
         Command::Compare(args) => cmd_compare::run(args),
+        Command::Export(args) => cmd_export::run(args),
         Command::Merge(args) => cmd_merge::run(args),
         Command::Farm(args) => cmd_farm::run(args),
     };

@@ -28,10 +28,10 @@ pub fn settings_record(args: &RenderArgs, width: u32, height: u32) -> String {
         "headlight": !scene.no_headlight,
         "width": width,
         "height": height,
-        "spp": args.spp,
-        "ambient": color(args.ambient),
-        "background": color(args.background),
-        "texture_decode": format!("{:?}", args.texture_decode).to_lowercase(),
+        "spp": args.image.spp,
+        "ambient": color(args.image.ambient),
+        "background": color(args.image.background),
+        "texture_decode": format!("{:?}", args.image.texture_decode).to_lowercase(),
         "half": args.half,
     });
     ascii_json(&record)
