@@ -4,7 +4,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use strahl_accel::Bvh;
-use strahl_shade::render;
+use strahl_shade::render_rows;
 
 use crate::image_args::ImageArgs;
 use crate::output::{self, ExrHeader, PngTransform};
@@ -82,10 +82,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         band: rows.clone().map(|r| strahl_image::ExrBand { display_height: height, first_row: r.start }),
         text_attributes: vec![(SETTINGS_ATTRIBUTE.to_string(), settings_record(args, width, height))],
     };
-    let render_settings = strahl_shade::RenderSettings { rows, ..render_settings };
-    let progress = Progress::new(render_settings.row_range().len(), args.quiet);
+    let rows = rows.unwrap_or(0..height);
+    let progress = Progress::new(rows.len(), args.quiet);
     let start = Instant::now();
-    let (film, rays) = render(&scene, &bvh, &render_settings, &|done, _| progress.rows_done(done));
+    let (film, rays) = render_rows(&scene, &bvh, &render_settings, rows, &|done, _| progress.rows_done(done));
     let render_time = start.elapsed();
     progress.finish();
 

@@ -46,7 +46,6 @@ impl ImageArgs {
             ambient: self.ambient,
             background: self.background,
             texture_decode: self.texture_decode.into(),
-            rows: None,
         })
     }
 }

@@ -1,4 +1,5 @@
 //! The per-pixel loop and the shading of one hit (contract, Shading 1–9).
+use std::ops::Range;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
@@ -17,18 +18,30 @@ pub struct RayCounts {
     pub shadow: u64,
 }
 
-/// Renders `scene` through its active camera: the rows of
-/// `settings.row_range()`, so the film is that many rows high.
-/// `progress(rows_done, rows)` is called from worker threads as rows
-/// finish. The film is the same bits whatever rayon pool it runs in.
+/// Renders `scene` through its active camera. `progress(rows_done, rows)`
+/// is called from worker threads as rows finish. The film is the same bits
+/// whatever rayon pool it runs in.
 pub fn render(
     scene: &Scene,
     bvh: &Bvh,
     settings: &RenderSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> (Film, RayCounts) {
+    render_rows(scene, bvh, settings, 0..settings.height, progress)
+}
+
+/// [`render`], but only image rows `rows` (a tile band, contract Tiles):
+/// a film `rows.len()` high whose pixels are bit for bit those rows of the
+/// whole render. `rows` must lie within `0..settings.height`.
+pub fn render_rows(
+    scene: &Scene,
+    bvh: &Bvh,
+    settings: &RenderSettings,
+    rows: Range<u32>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> (Film, RayCounts) {
+    debug_assert!(rows.start <= rows.end && rows.end <= settings.height, "rows {rows:?} of {}", settings.height);
     let renderer = Renderer::new(scene, bvh, settings);
-    let rows = settings.row_range();
     let (w, h) = (settings.width as usize, rows.len());
     let mut pixels = vec![[0.0f32; 4]; w * h];
     let rows_done = AtomicUsize::new(0);

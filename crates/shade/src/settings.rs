@@ -1,5 +1,3 @@
-use std::ops::Range;
-
 use glam::Vec3;
 
 /// How 8-bit base color texels become linear values.
@@ -26,17 +24,6 @@ pub struct RenderSettings {
     /// Radiance of a ray that hits nothing (linear RGB).
     pub background: Vec3,
     pub texture_decode: TextureDecode,
-    /// Only these rows of the `width × height` image (a tile band,
-    /// contract Tiles), each pixel exactly as in the whole render; `None`:
-    /// every row. A non-empty range within `0..height`.
-    pub rows: Option<Range<u32>>,
-}
-
-impl RenderSettings {
-    /// The rows rendered: [`rows`](Self::rows), else `0..height`.
-    pub fn row_range(&self) -> Range<u32> {
-        self.rows.clone().unwrap_or(0..self.height)
-    }
 }
 
 impl Default for RenderSettings {
@@ -48,7 +35,6 @@ impl Default for RenderSettings {
             ambient: Vec3::ZERO,
             background: Vec3::ZERO,
             texture_decode: TextureDecode::Srgb,
-            rows: None,
         }
     }
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use strahl_accel::Bvh;
 use strahl_scene::{LoadOptions, load};
-use strahl_shade::{RenderSettings, render};
+use strahl_shade::{RenderSettings, render, render_rows};
 
 #[test]
 fn bands_equal_the_rows_of_the_whole_render() {
@@ -17,8 +17,7 @@ fn bands_equal_the_rows_of_the_whole_render() {
     let w = whole.width as usize;
     // 17 rows in 5 bands: 3, 3, 4, 3, 4 rows (⌊K·H/N⌋ boundaries), and a 1-row band.
     for rows in [0..3, 3..6, 6..10, 10..13, 13..17, 16..17] {
-        let settings = RenderSettings { rows: Some(rows.clone()), ..whole_settings.clone() };
-        let (band, counts) = render(&scene, &bvh, &settings, &|_, _| {});
+        let (band, counts) = render_rows(&scene, &bvh, &whole_settings, rows.clone(), &|_, _| {});
         assert_eq!((band.width, band.height), (23, rows.len() as u32));
         assert_eq!(counts.camera, 23 * rows.len() as u64 * 4);
         let expected = &whole.pixels[rows.start as usize * w..rows.end as usize * w];
