@@ -332,3 +332,76 @@ fn showcase_renders_cleanly() {
     let lit = img.rgb.iter().filter(|p| p.iter().any(|&c| c > 0.05)).count();
     assert!(lit > img.rgb.len() / 2, "most of the frame is lit ground and objects ({lit})");
 }
+
+fn turntable() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/turntable.gltf").display().to_string()
+}
+
+/// `--frames` renders every frame from one process into the `#` names; each
+/// equals the same frame rendered alone with `--frame`; `--skip-existing`
+/// renders only what is missing.
+#[test]
+fn frames_fill_the_hash_names_and_skip_existing_renders_only_the_missing() {
+    let dir = scratch("frames");
+    let pattern = dir.join("shot_###.png").display().to_string();
+    let scene = turntable();
+    let base = ["--width", "32", "--height", "18", "--threads", "2"];
+    let mut args = vec!["render", &scene, "--frames", "1-25:12", "-o", &pattern];
+    args.extend(base);
+    let o = strahl(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(files_in(&dir), ["shot_001.png", "shot_013.png", "shot_025.png"]);
+    let read = |name: &str| std::fs::read(dir.join(name)).unwrap();
+    assert_ne!(read("shot_001.png"), read("shot_013.png"), "the camera turns between frames");
+
+    let single = dir.join("alone.png").display().to_string();
+    let mut args = vec!["render", &scene, "--frame", "13", "-o", &single];
+    args.extend(base);
+    assert_eq!(strahl(&args).status.code(), Some(0));
+    assert_eq!(read("alone.png"), read("shot_013.png"));
+
+    std::fs::remove_file(dir.join("shot_013.png")).unwrap();
+    std::fs::remove_file(dir.join("alone.png")).unwrap();
+    let before = std::fs::metadata(dir.join("shot_001.png")).unwrap().modified().unwrap();
+    let mut args = vec!["render", &scene, "--frames", "1-25:12", "--skip-existing", "-o", &pattern];
+    args.extend(base);
+    let o = strahl(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(stderr(&o).matches("skipped").count(), 2, "{}", stderr(&o));
+    assert_eq!(files_in(&dir), ["shot_001.png", "shot_013.png", "shot_025.png"]);
+    assert_eq!(std::fs::metadata(dir.join("shot_001.png")).unwrap().modified().unwrap(), before);
+    let mut args = vec!["render", &scene, "--frame", "13", "-o", &single];
+    args.extend(base);
+    strahl(&args);
+    assert_eq!(read("alone.png"), read("shot_013.png"));
+}
+
+/// Bad frame flags: one line, exit 2, nothing written.
+#[test]
+fn bad_frame_flags_are_one_line_usage_errors() {
+    let dir = scratch("bad_frames");
+    let scene = turntable();
+    let plain = dir.join("out.png").display().to_string();
+    let hashed = dir.join("f_##.png").display().to_string();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--frames", "1-3", "-o", &plain], "#"),
+        (vec!["--frames", "3-1", "-o", &hashed], "--frames"),
+        (vec!["--frames", "1-5:0", "-o", &hashed], "--frames"),
+        (vec!["--frames", "x", "-o", &hashed], "--frames"),
+        (vec!["--frames", "1-3", "--time", "0.5", "-o", &hashed], "--time"),
+        (vec!["--frame", "2", "--time", "0.5", "-o", &plain], "--time"),
+        (vec!["--frame", "-2", "-o", &plain], "-2"),
+        (vec!["--fps", "0", "--frame", "2", "-o", &plain], "--fps"),
+        (vec!["--animation", "Walk", "-o", &plain], "--animation"),
+    ];
+    for (extra, mention) in cases {
+        let mut args = vec!["render", &scene, "--width", "8", "--height", "8"];
+        args.extend(&extra);
+        let o = strahl(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: one line, got {err:?}");
+        assert!(err.contains(mention), "{extra:?}: the error names {mention}: {err}");
+    }
+    assert!(files_in(&dir).is_empty());
+}

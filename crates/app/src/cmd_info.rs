@@ -13,6 +13,7 @@ pub struct InfoArgs {
 }
 
 pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
+    args.scene.check_animation(false)?;
     let scene = strahl_scene::load(&args.scene.scene_file, &args.scene.load_options())?;
     let summary = strahl_scene::summary(&scene);
     if args.json {

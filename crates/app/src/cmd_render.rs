@@ -1,4 +1,6 @@
-//! `strahl render`: flags → checked job → load → BVH → render → write.
+//! `strahl render`: flags → checked jobs (one per frame) → load → BVH →
+//! render → write; the BVH is kept from frame to frame while the geometry
+//! does not move.
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -7,9 +9,10 @@ use glam::Vec3;
 use strahl_accel::Bvh;
 use strahl_shade::{RenderSettings, render};
 
-use crate::output::{self, PngTransform};
+use crate::frames::{self, FrameRange};
+use crate::output::{self, Output, PngTransform};
 use crate::progress::Progress;
-use crate::scene_args::SceneArgs;
+use crate::scene_args::{self, SceneArgs};
 use crate::settings::{self, TextureDecodeArg, WriteOptions};
 
 #[derive(clap::Args, Debug)]
@@ -61,66 +64,161 @@ pub struct RenderArgs {
     /// Print nothing but errors: no progress bar, warnings or summary.
     #[arg(short, long)]
     pub quiet: bool,
+
+    /// Render frames A to B (every STEP-th), reading the file once; a run of
+    /// # in each output name becomes the frame number (shot_####.exr).
+    #[arg(long, value_name = "A-B[:STEP]", value_parser = frames::parse_frame_range, conflicts_with_all = ["frame", "time"])]
+    pub frames: Option<FrameRange>,
+
+    /// Skip a frame (or the image) whose output files all exist already.
+    #[arg(long)]
+    pub skip_existing: bool,
+}
+
+/// One image to render: the frame (with `--frame`/`--frames`), its time and
+/// its output files (`#` runs replaced).
+struct Job {
+    frame: Option<u32>,
+    time: Option<f32>,
+    outputs: Vec<Output>,
+}
+
+/// The jobs the flags ask for, every output checked, in frame order.
+fn plan(args: &RenderArgs) -> anyhow::Result<Vec<Job>> {
+    args.scene.check_animation(args.frames.is_some())?;
+    let frames = match (args.frames, args.scene.frame) {
+        (Some(range), _) => Some(range.frames()),
+        (None, Some(n)) => Some(vec![n]),
+        (None, None) => None,
+    };
+    let Some(frames) = frames else {
+        let outputs = settings::check_outputs(&args.outputs)?;
+        return Ok(vec![Job { frame: None, time: args.scene.time, outputs }]);
+    };
+    if frames.len() > 1
+        && let Some(plain) = args.outputs.iter().find(|p| !frames::has_frame_marker(p))
+    {
+        return Err(settings::usage(format!(
+            "{}: {} frames need a run of # in the output name for the frame number (e.g. shot_####.exr)",
+            plain.display(),
+            frames.len()
+        )));
+    }
+    let mut seen = std::collections::HashMap::new();
+    let mut jobs = Vec::with_capacity(frames.len());
+    for n in frames {
+        let paths: Vec<PathBuf> = args.outputs.iter().map(|p| frames::frame_path(p, n)).collect();
+        let outputs = settings::check_outputs(&paths)?;
+        for o in &outputs {
+            if let Some(other) = seen.insert(o.path.clone(), n) {
+                return Err(settings::usage(format!(
+                    "{}: frames {other} and {n} would both be written to this file",
+                    o.path.display()
+                )));
+            }
+        }
+        jobs.push(Job { frame: Some(n), time: Some(scene_args::frame_time(n, args.scene.fps)), outputs });
+    }
+    Ok(jobs)
+}
+
+fn all_exist(job: &Job) -> bool {
+    job.outputs.iter().all(|o| o.path.is_file())
 }
 
 pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
-    let outputs = settings::check_outputs(&args.outputs)?;
+    let jobs = plan(args)?;
     let write_options = WriteOptions { half: args.half, png_transform: args.png_transform };
     crate::interrupt::install();
     if let Some(n) = args.threads {
         // Fails only when a pool already exists (never, in this process).
         let _ = rayon::ThreadPoolBuilder::new().num_threads(n as usize).build_global();
     }
-
-    let start = Instant::now();
-    let scene = strahl_scene::load(&args.scene.scene_file, &args.scene.load_options())?;
-    let load_time = start.elapsed();
-    if !args.quiet {
-        for w in &scene.warnings {
-            eprintln!("strahl: warning: {w}");
+    if args.skip_existing && jobs.iter().all(all_exist) {
+        if !args.quiet {
+            eprintln!(
+                "strahl: every output of the {} image(s) exists already (--skip-existing); nothing to render",
+                jobs.len()
+            );
         }
+        return Ok(ExitCode::SUCCESS);
     }
-    let (width, height) = settings::image_size(args.width, args.height, scene.active_camera())?;
-    settings::check_framebuffer(width, height, args.scene.max_memory())?;
 
-    let start = Instant::now();
-    let bvh = Bvh::build(&scene.positions);
-    let build_time = start.elapsed();
+    // The file is read once, however many frames are rendered.
+    let file = strahl_scene::SceneFile::read(&args.scene.scene_file)?;
+    let mut options = args.scene.load_options();
+    let mut warned = std::collections::HashSet::new();
+    // The BVH of the last frame, kept while the geometry does not move.
+    let mut cached: Option<(Vec<[Vec3; 3]>, Bvh)> = None;
+    let several = jobs.len() > 1;
+    for job in &jobs {
+        if args.skip_existing && all_exist(job) {
+            if !args.quiet {
+                eprintln!("strahl: {}: exists, skipped (--skip-existing)", job.outputs[0].path.display());
+            }
+            continue;
+        }
+        options.time = job.time;
+        let start = Instant::now();
+        let scene = file.load(&options)?;
+        let load_time = start.elapsed();
+        if !args.quiet {
+            for w in &scene.warnings {
+                if warned.insert(w.clone()) {
+                    eprintln!("strahl: warning: {w}");
+                }
+            }
+        }
+        let (width, height) = settings::image_size(args.width, args.height, scene.active_camera())?;
+        settings::check_framebuffer(width, height, args.scene.max_memory())?;
 
-    let render_settings = RenderSettings {
-        width,
-        height,
-        spp: args.spp,
-        ambient: args.ambient,
-        background: args.background,
-        texture_decode: args.texture_decode.into(),
-    };
-    let progress = Progress::new(height as usize, args.quiet);
-    let start = Instant::now();
-    let (film, rays) = render(&scene, &bvh, &render_settings, &|done, _| progress.rows_done(done));
-    let render_time = start.elapsed();
-    progress.finish();
+        let start = Instant::now();
+        let reuse = cached.as_ref().is_some_and(|(positions, _)| *positions == scene.positions);
+        if !reuse {
+            let bvh = Bvh::build(&scene.positions);
+            let positions = if several { scene.positions.clone() } else { Vec::new() };
+            cached = Some((positions, bvh));
+        }
+        let Some((_, bvh)) = cached.as_ref() else { unreachable!("set above") };
+        let build_time = start.elapsed();
 
-    let start = Instant::now();
-    for out in &outputs {
-        output::write(&film, out, &write_options)?;
-    }
-    let write_time = start.elapsed();
+        let render_settings = RenderSettings {
+            width,
+            height,
+            spp: args.spp,
+            ambient: args.ambient,
+            background: args.background,
+            texture_decode: args.texture_decode.into(),
+        };
+        let progress = Progress::new(height as usize, args.quiet);
+        let start = Instant::now();
+        let (film, rays) = render(&scene, bvh, &render_settings, &|done, _| progress.rows_done(done));
+        let render_time = start.elapsed();
+        progress.finish();
 
-    if !args.quiet {
-        let total_rays = (rays.camera + rays.shadow) as f64;
-        let files: Vec<String> = outputs.iter().map(|o| o.path.display().to_string()).collect();
-        eprintln!(
-            "strahl: {width}×{height} at {} spp, {} triangles: load {:.2} s, BVH {:.2} s, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
-            args.spp,
-            scene.triangle_count(),
-            load_time.as_secs_f64(),
-            build_time.as_secs_f64(),
-            render_time.as_secs_f64(),
-            total_rays / render_time.as_secs_f64().max(1e-9) / 1e6,
-            write_time.as_secs_f64(),
-            files.join(", ")
-        );
+        let start = Instant::now();
+        for out in &job.outputs {
+            output::write(&film, out, &write_options)?;
+        }
+        let write_time = start.elapsed();
+
+        if !args.quiet {
+            let total_rays = (rays.camera + rays.shadow) as f64;
+            let files: Vec<String> = job.outputs.iter().map(|o| o.path.display().to_string()).collect();
+            let frame = job.frame.map_or(String::new(), |n| format!("frame {n}: "));
+            let bvh_note = if reuse { " (reused: geometry unchanged)" } else { "" };
+            eprintln!(
+                "strahl: {frame}{width}×{height} at {} spp, {} triangles: load {:.2} s, BVH {:.2} s{bvh_note}, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
+                args.spp,
+                scene.triangle_count(),
+                load_time.as_secs_f64(),
+                build_time.as_secs_f64(),
+                render_time.as_secs_f64(),
+                total_rays / render_time.as_secs_f64().max(1e-9) / 1e6,
+                write_time.as_secs_f64(),
+                files.join(", ")
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

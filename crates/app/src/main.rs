@@ -7,6 +7,7 @@
 mod cmd_compare;
 mod cmd_info;
 mod cmd_render;
+mod frames;
 mod interrupt;
 mod output;
 mod progress;

@@ -2,7 +2,7 @@
 //! and `info`.
 use std::path::PathBuf;
 
-use strahl_scene::{CameraSelect, LightUnits, LoadOptions};
+use strahl_scene::{AnimationSelect, CameraSelect, LightUnits, LoadOptions};
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct SceneArgs {
@@ -32,6 +32,44 @@ pub struct SceneArgs {
     /// memory, or 8G where that cannot be read).
     #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
+
+    /// Apply the file's animations at T seconds (default: nothing animated).
+    #[arg(long, value_name = "T", value_parser = parse_time, allow_negative_numbers = true, conflicts_with = "frame")]
+    pub time: Option<f32>,
+
+    /// Apply the file's animations at frame N, time N / FPS (Blender's frame N).
+    #[arg(long, value_name = "N")]
+    pub frame: Option<u32>,
+
+    /// Frames per second for --frame and --frames.
+    #[arg(long, value_name = "F", value_parser = parse_fps, default_value_t = 24.0)]
+    pub fps: f64,
+
+    /// Apply only this animation (by name or index; default: all of the file's).
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub animation: Option<String>,
+}
+
+/// A finite time in seconds.
+fn parse_time(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(t) if t.is_finite() => Ok(t),
+        _ => Err(format!("{s:?} is not a finite time in seconds")),
+    }
+}
+
+/// A finite frame rate > 0.
+fn parse_fps(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(f) if f.is_finite() && f > 0.0 => Ok(f),
+        _ => Err(format!("{s:?} is not a frame rate (a number > 0)")),
+    }
+}
+
+/// Frame `n` at `fps` frames per second, in seconds: t = n / fps, rounded
+/// once to f32 (as an exporter rounds frame / fps to the file's floats).
+pub fn frame_time(n: u32, fps: f64) -> f32 {
+    (n as f64 / fps) as f32
 }
 
 /// "1234", "512K", "512M", "8G", "1.5GiB": a byte count.
@@ -86,7 +124,26 @@ impl SceneArgs {
             },
             headlight: !self.no_headlight,
             max_memory: Some(self.max_memory()),
+            time: self.time.or(self.frame.map(|n| frame_time(n, self.fps))),
+            animation: self.animation.as_deref().map(parse_animation),
         }
+    }
+
+    /// `--animation` means nothing without a time: refuse it (`has_frames`:
+    /// the command has `--frames`).
+    pub fn check_animation(&self, has_frames: bool) -> anyhow::Result<()> {
+        if self.animation.is_some() && self.time.is_none() && self.frame.is_none() && !has_frames {
+            return Err(crate::settings::usage("--animation needs a time: give --time, --frame or --frames"));
+        }
+        Ok(())
+    }
+}
+
+/// An animation given as a plain number is an index; anything else is a name.
+fn parse_animation(s: &str) -> AnimationSelect {
+    match s.parse::<usize>() {
+        Ok(i) => AnimationSelect::Index(i),
+        Err(_) => AnimationSelect::Name(s.to_owned()),
     }
 }
 
@@ -100,7 +157,19 @@ fn parse_camera(s: &str) -> CameraSelect {
 
 #[cfg(test)]
 mod tests {
-    use super::parse_bytes;
+    use super::{frame_time, parse_bytes, parse_fps, parse_time};
+
+    #[test]
+    fn times_and_frame_rates() {
+        assert_eq!(frame_time(7, 24.0), (7.0f64 / 24.0) as f32);
+        assert_eq!(frame_time(0, 30.0), 0.0);
+        assert_eq!(parse_time("-0.5"), Ok(-0.5));
+        assert!(parse_time("nan").is_err());
+        assert!(parse_time("inf").is_err());
+        assert!(parse_fps("0").is_err());
+        assert!(parse_fps("-24").is_err());
+        assert_eq!(parse_fps("29.97"), Ok(29.97));
+    }
 
     #[test]
     fn byte_sizes() {

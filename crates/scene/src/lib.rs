@@ -8,10 +8,12 @@
 //! Camera, Lights, Materials); each is implemented in one documented
 //! function: [`Material::from_pbr`] and [`MaterialOverrides::apply`],
 //! [`Lightsource::from_punctual`] and [`LightOverrides::apply`],
-//! [`automatic_camera`], [`khr_texture_transform`].
+//! [`automatic_camera`], [`khr_texture_transform`]; section Time:
+//! [`animation::Sampler`] (interpolation and clamping).
 //! Loading never prints: problems that do not stop it are collected in
 //! [`Scene::warnings`].
 
+pub mod animation;
 mod camera;
 mod error;
 mod extras;
@@ -27,8 +29,9 @@ pub use error::LoadError;
 pub use extras::{LIGHT_KEYS, MATERIAL_KEYS};
 pub use light::{LUMINOUS_EFFICACY, LightKind, LightOverrides, LightUnits, Lightsource};
 pub use load::{
-    AUTOMATIC_YFOV_DEGREES, BYTES_PER_TRIANGLE, CameraSelect, IGNORED_EXTENSIONS, LoadOptions, MAX_IMAGE_BYTES,
-    MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, automatic_camera, human_bytes, khr_texture_transform, load, load_bytes,
+    AUTOMATIC_YFOV_DEGREES, AnimationSelect, BYTES_PER_TRIANGLE, CameraSelect, IGNORED_EXTENSIONS, LoadOptions,
+    MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, SceneFile, automatic_camera, human_bytes,
+    khr_texture_transform, load, load_bytes,
 };
 pub use material::{Material, MaterialOverrides, Phong};
 pub use scene::{Scene, SceneStats};

@@ -292,6 +292,52 @@ pub(crate) fn read_vecs<const N: usize>(
     Ok(flat.chunks_exact(N).map(|c| std::array::from_fn(|i| c[i])).collect())
 }
 
+/// Reads a float MAT4 accessor (inverseBindMatrices), column-major.
+pub(crate) fn read_mat4s(
+    root: &Root,
+    buffers: &Buffers<'_>,
+    index: usize,
+    what: &str,
+) -> Result<Vec<[f32; 16]>, String> {
+    let a = root.accessors.get(index).ok_or_else(|| format!("{what}: accessor {index} does not exist"))?;
+    let float =
+        matches!(a.component_type, Checked::Valid(gltf::json::accessor::GenericComponentType(ComponentType::F32)));
+    if !(float && a.type_ == Checked::Valid(Type::Mat4)) {
+        return Err(format!("{what}: accessor {index} must be MAT4 of floats"));
+    }
+    let count = usize_of(a.count.0, "count")?;
+    let elem = 64;
+    let mut out: Vec<[f32; 16]> = Vec::new();
+    let to_mat = |e: &[u8]| -> [f32; 16] {
+        std::array::from_fn(|i| f32::from_le_bytes([e[4 * i], e[4 * i + 1], e[4 * i + 2], e[4 * i + 3]]))
+    };
+    match a.buffer_view {
+        Some(view) => {
+            let (bytes, stride) =
+                view_bytes(root, buffers, view.value()).map_err(|e| format!("{what}: accessor {index}: {e}"))?;
+            let stride = stride.unwrap_or(elem).max(elem);
+            let offset = usize_of(a.byte_offset.map_or(0, |o| o.0), "byteOffset")?;
+            let items = elements(bytes, offset, stride, elem, count).ok_or_else(|| {
+                format!(
+                    "{what}: accessor {index} ({count} elements) reaches past the end of bufferView {}",
+                    view.value()
+                )
+            })?;
+            out.extend(items.map(to_mat));
+        }
+        None => {
+            check_zero_base(count, index, what)?;
+            out.resize(count, [0.0; 16]);
+        }
+    }
+    if let Some(sparse) = &a.sparse {
+        for (i, v) in sparse_substitutions(root, buffers, sparse, count, elem, index, what)? {
+            out[i] = to_mat(v);
+        }
+    }
+    Ok(out)
+}
+
 /// The element count of accessor `index` (0 when it does not exist).
 pub(crate) fn count(root: &Root, index: usize) -> usize {
     root.accessors.get(index).and_then(|a| usize::try_from(a.count.0).ok()).unwrap_or(0)

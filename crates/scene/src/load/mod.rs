@@ -2,6 +2,7 @@
 //! what it finds by the contract (sections Input, Camera, Lights,
 //! Materials). Each step lives in its own module.
 mod accessor;
+mod animation;
 mod budget;
 mod buffers;
 mod camera;
@@ -9,7 +10,10 @@ mod geometry;
 mod instancing;
 mod lights;
 mod materials;
+mod morph;
+mod pose;
 mod primitive;
+mod skin;
 mod source;
 mod textures;
 mod uri;
@@ -40,6 +44,20 @@ pub struct LoadOptions {
     /// take more than this many bytes ([`BYTES_PER_TRIANGLE`] each, counted
     /// from the accessors). `None`: no limit.
     pub max_memory: Option<u64>,
+    /// The time rendered, in seconds (`--time`, or `--frame` / `--fps`): the
+    /// file's animations are applied at it. `None`: nothing is animated,
+    /// nodes are as stored.
+    pub time: Option<f32>,
+    /// `--animation NAME|INDEX`: only this animation is applied; `None`: all.
+    pub animation: Option<AnimationSelect>,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AnimationSelect {
+    /// Index into the file's animations.
+    Index(usize),
+    /// The animation's name.
+    Name(String),
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -59,6 +77,27 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
     load_bytes(&bytes, path, base, options)
 }
 
+/// A scene file read into memory once, to load scenes from it several times
+/// (one per frame of an animation) without reading it again. External
+/// buffers and images are still read at each load.
+pub struct SceneFile {
+    bytes: Vec<u8>,
+    path: std::path::PathBuf,
+}
+
+impl SceneFile {
+    pub fn read(path: &Path) -> Result<SceneFile, LoadError> {
+        let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: path.to_owned(), error })?;
+        Ok(SceneFile { bytes, path: path.to_owned() })
+    }
+
+    /// The scene `options` selects, as [`load`] gives it.
+    pub fn load(&self, options: &LoadOptions) -> Result<Scene, LoadError> {
+        let base = self.path.parent().unwrap_or(Path::new("."));
+        load_bytes(&self.bytes, &self.path, base, options)
+    }
+}
+
 /// Loads from the bytes of a `.gltf` or `.glb` file; `path` names it in
 /// messages and `base` is where its relative URIs point.
 pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
@@ -69,7 +108,9 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
     let buffers = buffers::load(root, source.bin, base).map_err(fail)?;
 
     let scene_index = select_scene(root, options.scene).map_err(fail)?;
-    let walked = walk::walk(root, scene_index, &buffers, &mut warnings).map_err(fail)?;
+    let poses =
+        animation::poses_at(root, &buffers, options.time, options.animation.as_ref(), &mut warnings).map_err(fail)?;
+    let mut walked = walk::walk(root, scene_index, &buffers, &poses, &mut warnings).map_err(fail)?;
     if let Some(limit) = options.max_memory {
         let triangles = budget::triangles(root, &walked.draws);
         let need = triangles.saturating_mul(BYTES_PER_TRIANGLE);
@@ -97,6 +138,8 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
         }
     }
     report_findings(&findings, &mut warnings);
+    pose::pose_draws(root, &buffers, &mut walked.draws, &mut meshes, &walked.worlds, &poses, &mut warnings)
+        .map_err(fail)?;
 
     // A missing or broken image is not worth losing the picture for: the
     // materials that use it are rendered untextured, with a warning.
@@ -229,9 +272,6 @@ fn report_findings(f: &primitive::Findings, warnings: &mut Warnings) {
             "{} texture coordinate(s) are NaN or infinite; the texture is read at (0, 0) there",
             f.non_finite_uvs
         ));
-    }
-    if f.morph_targets > 0 {
-        warnings.push(format!("{} primitive(s) have morph targets; drawn without them (base shape)", f.morph_targets));
     }
     if f.dropped_indices > 0 {
         warnings.push(format!(

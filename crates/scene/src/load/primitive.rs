@@ -8,8 +8,11 @@ use gltf::json::validation::Checked;
 
 use super::accessor::{self, Buffers};
 use super::materials::MaterialTable;
+use super::morph::{self, MorphTarget};
+use super::skin::{self, Influences};
 
 /// A primitive ready to be placed into the world.
+#[derive(Clone)]
 pub(crate) struct Primitive {
     pub positions: Vec<Vec3>,
     pub normals: Option<Vec<Vec3>>,
@@ -25,6 +28,10 @@ pub(crate) struct Primitive {
     /// scene needs that uv array).
     pub wants_base_uvs: bool,
     pub wants_emissive_uvs: bool,
+    /// Morph targets (empty when it has none); posed per draw.
+    pub targets: Vec<MorphTarget>,
+    /// JOINTS_n/WEIGHTS_n, used when a node draws it with a skin.
+    pub influences: Option<Influences>,
 }
 
 /// What decoding found that deserves one warning for the whole file.
@@ -36,7 +43,6 @@ pub(crate) struct Findings {
     /// Texture coordinates that are NaN or infinite (sampled as (0, 0)).
     pub non_finite_uvs: usize,
     pub missing_uv_sets: Vec<String>,
-    pub morph_targets: usize,
     pub dropped_indices: usize,
 }
 
@@ -68,9 +74,6 @@ pub(crate) fn decode_mesh(
                 continue;
             }
             Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan => {}
-        }
-        if prim.targets.as_ref().is_some_and(|t| !t.is_empty()) {
-            findings.morph_targets += 1;
         }
         out.push(decode_primitive(root, buffers, prim, mode, &what, materials, findings)?);
     }
@@ -161,6 +164,8 @@ fn decode_primitive(
     };
     let (triangles, dropped) = triangulate(mode, &indices);
     findings.dropped_indices += dropped;
+    let targets = morph::read_targets(root, buffers, prim, n, what)?;
+    let influences = skin::read_influences(root, buffers, prim, n, what)?;
 
     Ok(Primitive {
         positions,
@@ -172,6 +177,8 @@ fn decode_primitive(
         material,
         wants_base_uvs: base_set.is_some(),
         wants_emissive_uvs: emissive_set.is_some(),
+        targets,
+        influences,
     })
 }
 

@@ -1,13 +1,15 @@
 //! Walks the node hierarchy of one scene, depth first: world transforms
-//! (parent × local, TRS or matrix), and what each node carries (meshes,
-//! with EXT_mesh_gpu_instancing expanded into one draw per instance,
-//! cameras, lights).
+//! (parent × local, TRS or matrix, with the animated properties of the time
+//! rendered), and what each node carries (meshes, with
+//! EXT_mesh_gpu_instancing expanded into one draw per instance, cameras,
+//! lights).
 use std::collections::HashSet;
 
 use glam::{Mat4, Quat, Vec3};
 use gltf::json::Root;
 
 use super::accessor::Buffers;
+use super::animation::NodePose;
 use super::instancing;
 use super::warnings::Warnings;
 
@@ -15,6 +17,8 @@ use super::warnings::Warnings;
 pub(crate) struct Draw {
     pub mesh: usize,
     pub world: Mat4,
+    /// The node that draws it (its morph weights and skin).
+    pub node: usize,
 }
 
 /// A node carrying something other than a mesh, with its world matrix.
@@ -30,6 +34,10 @@ pub(crate) struct Walk {
     pub draws: Vec<Draw>,
     pub cameras: Vec<Placed>,
     pub lights: Vec<Placed>,
+    /// Every node's world matrix where the walk reached it (the first
+    /// visit of a node with several parents); `None` for nodes outside the
+    /// scene.
+    pub worlds: Vec<Option<Mat4>>,
     /// Nodes visited, distinct meshes drawn, instances expanded.
     pub nodes: usize,
     pub meshes: usize,
@@ -52,6 +60,28 @@ pub(crate) fn local_matrix(node: &gltf::json::Node) -> Mat4 {
     Mat4::from_scale_rotation_translation(s, r, t)
 }
 
+/// The local transform with the animated properties of `pose` in place of
+/// the stored ones. glTF forbids animating a node given by a matrix; such
+/// a matrix is decomposed into T·R·S first.
+pub(crate) fn posed_local_matrix(node: &gltf::json::Node, pose: Option<&NodePose>) -> Mat4 {
+    let Some(pose) = pose.filter(|p| p.translation.is_some() || p.rotation.is_some() || p.scale.is_some()) else {
+        return local_matrix(node);
+    };
+    let (s, r, t) = match node.matrix {
+        Some(m) => Mat4::from_cols_array(&m).to_scale_rotation_translation(),
+        None => (
+            node.scale.map_or(Vec3::ONE, Vec3::from_array),
+            node.rotation.map_or(Quat::IDENTITY, |q| unit_quat(q.0)),
+            node.translation.map_or(Vec3::ZERO, Vec3::from_array),
+        ),
+    };
+    Mat4::from_scale_rotation_translation(
+        pose.scale.unwrap_or(s),
+        pose.rotation.unwrap_or(r),
+        pose.translation.unwrap_or(t),
+    )
+}
+
 /// `[x, y, z, w]` as a unit quaternion; a zero or non-finite one is the
 /// identity.
 pub(crate) fn unit_quat(q: [f32; 4]) -> Quat {
@@ -60,9 +90,17 @@ pub(crate) fn unit_quat(q: [f32; 4]) -> Quat {
     if len.is_finite() && len > 0.0 { q / len } else { Quat::IDENTITY }
 }
 
-pub(crate) fn walk(root: &Root, scene: usize, buffers: &Buffers<'_>, warnings: &mut Warnings) -> Result<Walk, String> {
+/// Walks scene `scene`; `poses` holds one pose per node of the file (or is
+/// empty: nothing animated).
+pub(crate) fn walk(
+    root: &Root,
+    scene: usize,
+    buffers: &Buffers<'_>,
+    poses: &[NodePose],
+    warnings: &mut Warnings,
+) -> Result<Walk, String> {
     let roots = &root.scenes.get(scene).ok_or_else(|| format!("scene {scene} does not exist"))?.nodes;
-    let mut out = Walk::default();
+    let mut out = Walk { worlds: vec![None; root.nodes.len()], ..Walk::default() };
     let mut meshes = HashSet::new();
     // Explicit stack (a deep hierarchy must not overflow ours); `Leave`
     // marks the end of a node's subtree, so `on_path` holds its ancestors.
@@ -98,20 +136,20 @@ pub(crate) fn walk(root: &Root, scene: usize, buffers: &Buffers<'_>, warnings: &
         if out.nodes > MAX_NODE_VISITS {
             return Err(format!("the node hierarchy expands to more than {MAX_NODE_VISITS} node visits"));
         }
-        let world = parent * local_matrix(node);
+        let world = parent * posed_local_matrix(node, poses.get(index));
+        if out.worlds[index].is_none() {
+            out.worlds[index] = Some(world);
+        }
 
         if let Some(mesh) = node.mesh {
             let mesh = mesh.value();
             meshes.insert(mesh);
-            if node.skin.is_some() {
-                warnings.push("skins are not supported: skinned meshes are drawn with their node's transform, unposed");
-            }
             match instancing::instance_matrices(root, buffers, node, index)? {
                 Some(instances) => {
                     out.instances += instances.len();
-                    out.draws.extend(instances.into_iter().map(|m| Draw { mesh, world: world * m }));
+                    out.draws.extend(instances.into_iter().map(|m| Draw { mesh, world: world * m, node: index }));
                 }
-                None => out.draws.push(Draw { mesh, world }),
+                None => out.draws.push(Draw { mesh, world, node: index }),
             }
         } else if instancing::has_instancing(node) {
             warnings.push(format!("node {index}{} has EXT_mesh_gpu_instancing but no mesh; ignored", name_of(node)));
@@ -130,9 +168,6 @@ pub(crate) fn walk(root: &Root, scene: usize, buffers: &Buffers<'_>, warnings: &
         }
     }
     out.meshes = meshes.len();
-    if !root.animations.is_empty() {
-        warnings.push(format!("{} animation(s) ignored: the scene is drawn in its rest pose", root.animations.len()));
-    }
     Ok(out)
 }
 

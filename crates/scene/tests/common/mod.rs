@@ -85,6 +85,25 @@ impl Gltf {
         self.floats(&data.concat(), "VEC3")
     }
 
+    /// An animation sampler's input (SCALAR times) and output (`ty`)
+    /// accessors, and the sampler JSON that uses them.
+    pub fn sampler(&mut self, times: &[f32], values: &[f32], ty: &str, interpolation: &str) -> Value {
+        let input = self.floats(times, "SCALAR");
+        let output = self.floats(values, ty);
+        json!({ "input": input, "output": output, "interpolation": interpolation })
+    }
+
+    /// An animation of one channel per (node, path, sampler); returns its index.
+    pub fn animation(&mut self, name: &str, channels: Vec<(usize, &str, Value)>) -> usize {
+        let mut samplers = Vec::new();
+        let mut list = Vec::new();
+        for (k, (node, path, sampler)) in channels.into_iter().enumerate() {
+            samplers.push(sampler);
+            list.push(json!({ "sampler": k, "target": { "node": node, "path": path } }));
+        }
+        self.push("animations", json!({ "name": name, "samplers": samplers, "channels": list }))
+    }
+
     pub fn vec2s(&mut self, data: &[[f32; 2]]) -> usize {
         self.floats(&data.concat(), "VEC2")
     }
@@ -242,12 +261,18 @@ pub fn defaults() -> LoadOptions {
     LoadOptions { headlight: true, ..Default::default() }
 }
 
+/// [`defaults`] at time `t` seconds.
+pub fn at(t: f32) -> LoadOptions {
+    LoadOptions { time: Some(t), ..defaults() }
+}
+
 fn dims(ty: &str) -> usize {
     match ty {
         "SCALAR" => 1,
         "VEC2" => 2,
         "VEC3" => 3,
         "VEC4" => 4,
+        "MAT4" => 16,
         _ => panic!("type {ty}"),
     }
 }
