@@ -9,8 +9,8 @@
 //! - CUBICSPLINE: glTF's cubic Hermite spline. Each keyframe k stores an
 //!   in-tangent a_k, a value v_k and an out-tangent b_k; with
 //!   td = t_{k+1} − t_k and s = (t − t_k) / td,
-//!   p(s) = (2s³ − 3s² + 1)·v_k + (s³ − 2s² + s)·td·b_k
-//!   + (−2s³ + 3s²)·v_{k+1} + (s³ − s²)·td·a_{k+1};
+//!   p(s) = (2s³ − 3s² + 1)·v_k + (s³ − 2s² + s)·td·b_k +
+//!   (−2s³ + 3s²)·v_{k+1} + (s³ − s²)·td·a_{k+1};
 //!   rotations are normalized afterwards.
 //!
 //! Before the first keyframe the first value holds, after the last the

@@ -85,8 +85,8 @@ fn bent(p: Vec3) -> Vec3 {
 fn check_bent(scene: &strahl_scene::Scene, positions: &[Vec3], normals: &[Vec3], indices: &[u16]) {
     assert_eq!(scene.positions.len(), indices.len() / 3);
     for (t, tri) in indices.chunks(3).enumerate() {
-        for c in 0..3 {
-            let v = tri[c] as usize;
+        for (c, &v) in tri.iter().enumerate() {
+            let v = v as usize;
             let want = bent(positions[v]);
             let got = scene.positions[t][c];
             assert!((got - want).length() < 1e-5, "vertex {v} at {}: {got} is not {want}", positions[v]);
@@ -130,8 +130,8 @@ fn joints_follow_their_animation() {
     // At t = 0 (and without a time) the joint is straight: the bind pose.
     for scene in [g.load(&at(0.0)).unwrap(), g.load(&defaults()).unwrap()] {
         for (t, tri) in indices.chunks(3).enumerate() {
-            for c in 0..3 {
-                assert!((scene.positions[t][c] - positions[tri[c] as usize]).length() < 1e-6);
+            for (c, &v) in tri.iter().enumerate() {
+                assert!((scene.positions[t][c] - positions[v as usize]).length() < 1e-6);
             }
         }
     }
