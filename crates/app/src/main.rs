@@ -8,6 +8,7 @@ mod cmd_compare;
 mod cmd_export;
 mod cmd_info;
 mod cmd_render;
+mod frames;
 mod image_args;
 mod interrupt;
 mod output;
