@@ -355,3 +355,42 @@ fn texture_wrap_modes_match_strahl() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// `--frame` poses the scene before export: scenes/turntable.gltf (camera,
+/// light, morph, skin and node animation; its gold's coloured specular made
+/// grey so that POV-Ray expresses everything) at frame 12 through POV-Ray
+/// is strahl's frame 12.
+#[test]
+fn an_animated_scene_exports_at_its_frame() {
+    if !has_povray() {
+        return;
+    }
+    let dir = scratch("frame");
+    let mut g: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo().join("scenes/turntable.gltf")).unwrap()).unwrap();
+    std::fs::copy(repo().join("scenes/turntable.bin"), dir.join("turntable.bin")).unwrap();
+    for m in g["materials"].as_array_mut().unwrap() {
+        m["extras"]["specular"] = json!([0.5, 0.5, 0.5]);
+    }
+    let scene = dir.join("turntable.gltf");
+    std::fs::write(&scene, serde_json::to_string(&g).unwrap()).unwrap();
+    let o = export(&scene, "povray", &dir.join("f12.pov"), &["--frame", "12", "--strict"]);
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    let image = read_image(&render_povray(&dir.join("f12.pov"))).unwrap();
+    let (s, o) = (scene.display().to_string(), dir.join("strahl.exr").display().to_string());
+    let r = strahl(&["render", &s, "-o", &o, "--width", WIDTH, "--height", HEIGHT, "--frame", "12", "--quiet"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let reference = read_image(&dir.join("strahl.exr")).unwrap();
+    let rest = render_strahl(&scene, &dir.join("rest.exr"));
+    let tol =
+        Tolerance { abs: 0.002, rel: 0.002, rmse: 0.001, max_bad: 0.005, max_bad_interior: 0.0005, edge_jump: 0.02 };
+    let v = refcase_verdict(&image, &reference, &tol, Some(&reference)).unwrap();
+    let m = compute_metrics(&image, &reference, None, 0.01, None);
+    let m_rest = compute_metrics(&image, &rest, None, 0.01, None);
+    eprintln!(
+        "turntable frame 12, POV-Ray vs strahl: bad {} (interior {}), rmse {:.2e}, max |err| {:.2e} (vs the rest pose: rmse {:.2e})",
+        v.bad, v.bad_interior, m.rmse, m.max_abs, m_rest.rmse
+    );
+    assert!(m_rest.rmse > 0.01, "frame 12 is not the rest pose");
+    assert!(v.passed, "{}", v.failures.join("; "));
+}

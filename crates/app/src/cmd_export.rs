@@ -73,6 +73,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<ExitCode> {
         return Err(usage(format!("{}: the output directory {} does not exist", out.display(), dir.display())));
     }
     let name = out.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_owned();
+    args.scene.check_animation(false)?;
     crate::interrupt::install();
 
     let scene = strahl_scene::load(&args.scene.scene_file, &args.scene.load_options())?;
