@@ -11,7 +11,7 @@ use clap::parser::ValueSource;
 use clap::{ArgAction, ArgMatches, Args, CommandFactory};
 
 use crate::cmd_render::RenderArgs;
-use crate::frame_range::{FrameRange, parse_frame_range};
+use crate::frames::{self, FrameRange};
 use crate::output::OutputFormat;
 use crate::settings::{self, usage};
 use crate::slurm_jobs::{self, TaskEnd};
@@ -31,14 +31,12 @@ pub enum Scheduler {
 }
 
 #[derive(clap::Args, Debug)]
-#[command(group(clap::ArgGroup::new("split").args(["farm_frames", "tiles"])))]
+#[command(group(clap::ArgGroup::new("split").args(["frames", "tiles"])))]
 pub struct SlurmArgs {
+    /// The render flags; `--frames A-B[:STEP]` makes one array task per
+    /// frame, each `render --frame N`.
     #[command(flatten)]
     pub render: RenderArgs,
-
-    /// One array task per frame A, A+STEP, … ≤ B; each runs `render --frame N`.
-    #[arg(long = "frames", id = "farm_frames", value_name = "A-B[:STEP]", value_parser = parse_frame_range)]
-    pub frames: Option<FrameRange>,
 
     /// One array task per band of N (each runs `render --tile K/N`), then a
     /// merge job into the output.
@@ -64,7 +62,7 @@ pub struct SlurmArgs {
 }
 
 /// Render flags that farm sets per task or rewrites itself.
-const PER_TASK: [&str; 3] = ["scene_file", "outputs", "tile"];
+const PER_TASK: [&str; 4] = ["scene_file", "outputs", "tile", "frames"];
 
 pub fn run(args: &FarmArgs) -> anyhow::Result<ExitCode> {
     match &args.scheduler {
@@ -84,7 +82,7 @@ fn run_slurm(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
     if render.tile.is_some() {
         return Err(usage("farm slurm sets --tile for each task itself: give --tiles N instead"));
     }
-    let split = match (args.frames, args.tiles) {
+    let split = match (render.frames, args.tiles) {
         (Some(frames), None) => Split::Frames(frames),
         (None, Some(n)) => Split::Tiles(n),
         (None, None) => {
@@ -94,7 +92,7 @@ fn run_slurm(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
     };
     match &split {
         Split::Frames(frames) => {
-            let several = frames.frames().nth(1).is_some();
+            let several = frames.frames().len() > 1;
             if let Some(o) = outputs.iter().find(|o| several && !file_name(&o.path).contains('#')) {
                 return Err(usage(format!(
                     "{}: several frames need a run of # in the output name for the frame number (e.g. shot_####.exr)",
@@ -112,6 +110,12 @@ fn run_slurm(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
                     out.path.display()
                 )));
             }
+            if frames::has_frame_marker(&out.path) && render.scene.frame.is_none() {
+                return Err(usage(format!(
+                    "{}: a # run in the name needs --frame N (a tiled frame), or use --frames for a sequence",
+                    out.path.display()
+                )));
+            }
             if let Some(h) = render.image.height.filter(|&h| *n > h) {
                 return Err(usage(format!("--tiles {n}: the image is only {h} rows high")));
             }
@@ -123,7 +127,12 @@ fn run_slurm(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
     let matches = render_matches()?;
     let flags = passed_render_flags(&matches)?;
     let scene = cwd.join(&render.scene.scene_file);
-    let first_output = cwd.join(&outputs[0].path);
+    // A tiled frame (--tiles with --frame N): the frame number goes into
+    // the names here, so that the bands and the merge agree on them.
+    let first_output = match (&split, render.scene.frame) {
+        (Split::Tiles(_), Some(n)) => frames::frame_path(&cwd.join(&outputs[0].path), n),
+        _ => cwd.join(&outputs[0].path),
+    };
     let out_dir = settings::parent_dir(&first_output).to_path_buf();
     let stem = job_stem(&first_output);
     let mut command = vec![shell_quote(path_text(&exe)?), "render".into(), shell_quote(path_text(&scene)?)];
@@ -149,12 +158,13 @@ fn run_slurm(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
             }
             command.extend(["--frame".into(), TASK_ID.into()]);
             let about = format!(
-                "Written by `strahl farm slurm`: one array task per frame ({frames}), each `strahl render --frame N`.\n\
+                "Written by `strahl farm slurm`: one array task per frame ({}), each `strahl render --frame N`.\n\
                  Resubmit only some frames: sbatch --array=3,7 {}",
+                array_indices(frames),
                 shell_quote(path_text(&array_script)?)
             );
             let text = batch_script(
-                &header(&format!("strahl-{stem}"), Some(frames.to_string()), &array_log)?,
+                &header(&format!("strahl-{stem}"), Some(array_indices(frames)), &array_log)?,
                 &about,
                 &[command.join(" ")],
             );
@@ -318,6 +328,15 @@ fn passed_render_flags(matches: &ArgMatches) -> anyhow::Result<Vec<String>> {
         }
     }
     Ok(words)
+}
+
+/// Slurm's `--array` indices of a frame range: "A-B" or "A-B:STEP".
+fn array_indices(frames: &FrameRange) -> String {
+    if frames.step == 1 {
+        format!("{}-{}", frames.first, frames.last)
+    } else {
+        format!("{}-{}:{}", frames.first, frames.last, frames.step)
+    }
 }
 
 /// The output's name without extension and `#` runs: "shot_####.exr" →

@@ -10,7 +10,7 @@ mod cmd_farm;
 mod cmd_info;
 mod cmd_merge;
 mod cmd_render;
-mod frame_range;
+mod frames;
 mod image_args;
 mod interrupt;
 mod output;

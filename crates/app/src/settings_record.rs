@@ -13,9 +13,10 @@ pub const SETTINGS_ATTRIBUTE: &str = "strahlSettings";
 /// A JSON object (keys sorted, non-ASCII escaped) of everything that
 /// changes the pixels of a `width × height` render: the strahl version, the
 /// scene file (absolute where it can be resolved), and the scene, camera,
-/// light, shading, sampling and precision flags. Threads, progress and
-/// output names are not recorded.
-pub fn settings_record(args: &RenderArgs, width: u32, height: u32) -> String {
+/// light, shading, sampling and precision flags, the animation time in
+/// seconds (`null`: not animated; `--frame N` is recorded as its time N / fps)
+/// and `--animation`. Threads, progress and output names are not recorded.
+pub fn settings_record(args: &RenderArgs, width: u32, height: u32, time: Option<f32>) -> String {
     let scene = &args.scene;
     let scene_file = std::fs::canonicalize(&scene.scene_file).unwrap_or_else(|_| scene.scene_file.clone());
     let color = |c: glam::Vec3| json!([c.x, c.y, c.z]);
@@ -33,6 +34,8 @@ pub fn settings_record(args: &RenderArgs, width: u32, height: u32) -> String {
         "background": color(args.image.background),
         "texture_decode": format!("{:?}", args.image.texture_decode).to_lowercase(),
         "half": args.half,
+        "time": time,
+        "animation": scene.animation,
     });
     ascii_json(&record)
 }

@@ -169,7 +169,7 @@ fn farm_usage_errors_are_one_line_with_exit_2() {
         (vec!["-o", "a.exr", "--tiles", "4", "--tile", "1/4"], "--tiles N"),
         (vec!["-o", "a.exr", "--tiles", "40", "--height", "30"], "30 rows"),
         (vec!["-o", "a.exr", "--frames", "1-12"], "run of #"),
-        (vec!["-o", "a_#.exr", "--frames", "12-1"], "backwards"),
+        (vec!["-o", "a_#.exr", "--frames", "12-1"], "after the last"),
         (vec!["-o", "a_#.exr", "--frames", "1-3:0"], "step"),
         (vec!["-o", "a.exr", "--tiles", "4", "--wait"], "--submit"),
         (vec!["-o", "a.exr", "--tiles", "4", "--max-parallel", "0"], "--max-parallel"),
@@ -200,4 +200,37 @@ fn submit_without_slurm_is_an_error_that_says_so() {
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("cannot run sbatch"), "{err}");
+}
+
+/// `--tiles` with `--frame N`: one frame in bands; the frame number is in
+/// the band and merge names, and every task renders that frame.
+#[test]
+fn a_tiled_frame_names_its_bands_by_the_frame() {
+    let dir = scratch("tiled_frame");
+    let o = strahl_in(
+        &dir,
+        &[
+            "farm",
+            "slurm",
+            &scene("diffuse_triangle"),
+            "-o",
+            "poster_###.exr",
+            "--tiles",
+            "3",
+            "--frame",
+            "7",
+            "--width",
+            "16",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(dir.join("poster_007.sbatch")).unwrap();
+    assert!(text.contains(" --frame 7 "), "{text}");
+    assert!(text.contains("/poster_007.tile-\"$SLURM_ARRAY_TASK_ID\"-of-3.exr "), "{text}");
+    let merge = std::fs::read_to_string(dir.join("poster_007.merge.sbatch")).unwrap();
+    assert!(merge.contains(&format!(" -o {}/poster_007.exr\n", dir.display())), "{merge}");
+    // Without --frame, a # in a tiled image's name is a usage error.
+    let o = strahl_in(&dir, &["farm", "slurm", &scene("diffuse_triangle"), "-o", "p_#.exr", "--tiles", "3"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("needs --frame N"), "{}", stderr(&o));
 }
