@@ -405,3 +405,28 @@ fn bad_frame_flags_are_one_line_usage_errors() {
     }
     assert!(files_in(&dir).is_empty());
 }
+
+/// With only the camera animated (`--animation` picks the turntable), the
+/// geometry does not move: the second frame reuses the BVH, and its image
+/// is still the same bits as that frame rendered alone.
+#[test]
+fn frames_with_still_geometry_reuse_the_bvh() {
+    let dir = scratch("frames_reuse");
+    let pattern = dir.join("turn_#.exr").display().to_string();
+    let scene = turntable();
+    let base = ["--width", "24", "--height", "16", "--animation", "TurntableAction"];
+    let mut args = vec!["render", &scene, "--frames", "1-13:12", "-o", &pattern];
+    args.extend(base);
+    let o = strahl(&args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.contains("frame ")).collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(!lines[0].contains("reused") && lines[1].contains("reused"), "{err}");
+    let single = dir.join("alone.exr").display().to_string();
+    let mut args = vec!["render", &scene, "--frame", "13", "-o", &single];
+    args.extend(base);
+    assert_eq!(strahl(&args).status.code(), Some(0));
+    assert_eq!(std::fs::read(dir.join("turn_13.exr")).unwrap(), std::fs::read(dir.join("alone.exr")).unwrap());
+    assert_ne!(std::fs::read(dir.join("turn_1.exr")).unwrap(), std::fs::read(dir.join("turn_13.exr")).unwrap());
+}
