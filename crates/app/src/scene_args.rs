@@ -48,6 +48,12 @@ pub struct SceneArgs {
     /// Apply only this animation (by name or index; default: all of the file's).
     #[arg(long, value_name = "NAME|INDEX")]
     pub animation: Option<String>,
+
+    /// Also read external buffers and images from DIR (repeatable). By
+    /// default a scene may only use files inside its own directory tree
+    /// (after resolving `..` and symbolic links).
+    #[arg(long = "allow-path", value_name = "DIR")]
+    pub allow_paths: Vec<PathBuf>,
 }
 
 /// A finite time in seconds.
@@ -126,6 +132,7 @@ impl SceneArgs {
             max_memory: Some(self.max_memory()),
             time: self.time.or(self.frame.map(|n| frame_time(n, self.fps))),
             animation: self.animation.as_deref().map(parse_animation),
+            allow_paths: self.allow_paths.clone(),
         }
     }
 

@@ -33,7 +33,7 @@ pub use load::{
     MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, SceneFile, automatic_camera, human_bytes,
     khr_texture_transform, load, load_bytes,
 };
-pub use material::{Material, MaterialOverrides, Phong};
+pub use material::{MAX_SHININESS, Material, MaterialOverrides, Phong};
 pub use scene::{Scene, SceneStats};
 pub use summary::{
     CameraSummary, Counts, LightSummary, MaterialSummary, SceneSummary, TextureRefSummary, TextureSummary, summary,
