@@ -33,6 +33,12 @@ pub struct SceneArgs {
     #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
 
+    /// Also read external buffers and images from DIR (repeatable). By
+    /// default a scene may only use files inside its own directory tree
+    /// (after resolving `..` and symbolic links).
+    #[arg(long = "allow-path", value_name = "DIR")]
+    pub allow_paths: Vec<PathBuf>,
+
     /// Apply the file's animations at T seconds (default: nothing animated).
     #[arg(long, value_name = "T", value_parser = parse_time, allow_negative_numbers = true, conflicts_with = "frame")]
     pub time: Option<f32>,
@@ -48,12 +54,6 @@ pub struct SceneArgs {
     /// Apply only this animation (by name or index; default: all of the file's).
     #[arg(long, value_name = "NAME|INDEX")]
     pub animation: Option<String>,
-
-    /// Also read external buffers and images from DIR (repeatable). By
-    /// default a scene may only use files inside its own directory tree
-    /// (after resolving `..` and symbolic links).
-    #[arg(long = "allow-path", value_name = "DIR")]
-    pub allow_paths: Vec<PathBuf>,
 }
 
 /// A finite time in seconds.
@@ -130,9 +130,9 @@ impl SceneArgs {
             },
             headlight: !self.no_headlight,
             max_memory: Some(self.max_memory()),
+            allow_paths: self.allow_paths.clone(),
             time: self.time.or(self.frame.map(|n| frame_time(n, self.fps))),
             animation: self.animation.as_deref().map(parse_animation),
-            allow_paths: self.allow_paths.clone(),
         }
     }
 

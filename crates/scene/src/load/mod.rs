@@ -44,17 +44,17 @@ pub struct LoadOptions {
     /// take more than this many bytes ([`BYTES_PER_TRIANGLE`] each, counted
     /// from the accessors). `None`: no limit.
     pub max_memory: Option<u64>,
+    /// Directories besides the scene file's own directory tree that
+    /// external buffers and images may be read from (`--allow-path`). A
+    /// URI that resolves (after `..` and symbolic links) anywhere else is
+    /// an error that names it.
+    pub allow_paths: Vec<std::path::PathBuf>,
     /// The time rendered, in seconds (`--time`, or `--frame` / `--fps`): the
     /// file's animations are applied at it. `None`: nothing is animated,
     /// nodes are as stored.
     pub time: Option<f32>,
     /// `--animation NAME|INDEX`: only this animation is applied; `None`: all.
     pub animation: Option<AnimationSelect>,
-    /// Directories besides the scene file's own directory tree that
-    /// external buffers and images may be read from (`--allow-path`). A
-    /// URI that resolves (after `..` and symbolic links) anywhere else is
-    /// an error that names it.
-    pub allow_paths: Vec<std::path::PathBuf>,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
