@@ -29,7 +29,7 @@ fn scan(tris: &[[Vec3; 3]], ray: &Ray, t_max: f32) -> Option<Hit> {
     best
 }
 
-fn t_of(tris: &[[Vec3; 3]], id: u32, ray: &Ray) -> Option<f32> {
+pub(crate) fn t_of(tris: &[[Vec3; 3]], id: u32, ray: &Ray) -> Option<f32> {
     let r = RayPrep::new(ray.origin, ray.direction, (ray.origin, ray.origin))?;
     let mut b = TriBlock::default();
     b.set(0, &tris[id as usize]);

@@ -85,18 +85,20 @@ struct Params {
     sort: SortPrecision,
 }
 
+/// Which box and triangle tests the queries run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Kernel {
+pub(crate) enum Kernel {
     Portable,
+    /// Holds the proof that the CPU has AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
-    Avx2,
+    Avx2(crate::simd_x86::Avx2),
 }
 
 impl Kernel {
     fn detect() -> Kernel {
         #[cfg(target_arch = "x86_64")]
-        if crate::simd_x86::available() {
-            return Kernel::Avx2;
+        if let Some(k) = crate::simd_x86::Avx2::detect() {
+            return Kernel::Avx2(k);
         }
         Kernel::Portable
     }
@@ -127,19 +129,22 @@ pub struct BvhStats {
 /// A BVH over world-space triangles. Build once, query from any number of
 /// threads.
 pub struct Bvh {
-    nodes: Vec<Node>,
+    pub(crate) nodes: Vec<Node>,
     blocks: Vec<TriBlock>,
     /// Input triangle index per slot (`u32::MAX` for padding).
     ids: Vec<u32>,
     /// Stack entries a query may need (`traverse::stack_need` of the depth).
-    stack_need: usize,
+    pub(crate) stack_need: usize,
     /// A box holding every node's corner `p` (the root's decoded box), for
     /// the box test's slack.
-    corners: (Vec3, Vec3),
+    pub(crate) corners: (Vec3, Vec3),
+    /// Whether every node's grid spacing allows packet queries (see
+    /// `packet/prep.rs`).
+    pub(crate) packets_ok: bool,
     /// Tests: take the per-thread stack path even for shallow trees.
     #[cfg(test)]
     force_deep_stack: bool,
-    kernel: Kernel,
+    pub(crate) kernel: Kernel,
     input_triangles: usize,
     triangles: usize,
     references: usize,
@@ -228,6 +233,7 @@ impl Bvh {
             ids: Vec::new(),
             stack_need: 0,
             corners: (Vec3::ZERO, Vec3::ZERO),
+            packets_ok: false,
             kernel: Kernel::detect(),
             input_triangles: triangles.len(),
             triangles: valid.len(),
@@ -311,6 +317,8 @@ impl Bvh {
         self.ids = ids.into_iter().flatten().collect();
         self.max_depth = self.depth();
         self.stack_need = traverse::stack_need(self.max_depth);
+        let max_exponent = self.nodes.par_iter().map(|n| n.e[0].max(n.e[1]).max(n.e[2])).max().unwrap_or(0);
+        self.packets_ok = crate::packet::spacing_allows_packets(max_exponent);
         if let Some(root) = self.nodes.first() {
             let p = Vec3::from(root.p);
             self.corners = (p, p + Vec3::from(root.spacing()) * 255.0);
@@ -369,14 +377,14 @@ impl Bvh {
         self.stack_need = need;
     }
 
-    fn tree(&self) -> Tree<'_> {
+    pub(crate) fn tree(&self) -> Tree<'_> {
         Tree { nodes: &self.nodes, blocks: &self.blocks }
     }
 
     /// Whether queries keep their stack on the call stack (else the
     /// per-thread buffer).
     #[inline(always)]
-    fn inline_stack_suffices(&self) -> bool {
+    pub(crate) fn inline_stack_suffices(&self) -> bool {
         #[cfg(test)]
         return self.stack_need <= INLINE_STACK && !self.force_deep_stack;
         #[cfg(not(test))]
@@ -386,16 +394,23 @@ impl Bvh {
     /// Runs `f` with a traversal stack deep enough for this tree.
     #[inline(always)]
     fn with_stack<R>(&self, f: impl FnOnce(&mut Stack) -> R) -> R {
+        self.with_stack_buf(|buf| f(&mut Stack::new(buf)))
+    }
+
+    /// Runs `f` with storage for a traversal stack deep enough for this
+    /// tree: on the call stack, or the per-thread buffer for deep trees.
+    #[inline(always)]
+    pub(crate) fn with_stack_buf<R>(&self, f: impl FnOnce(&mut [MaybeUninit<u64>]) -> R) -> R {
         if self.inline_stack_suffices() {
             let mut buf = [const { MaybeUninit::uninit() }; INLINE_STACK];
-            f(&mut Stack::new(&mut buf))
+            f(&mut buf)
         } else {
             DEEP_STACK.with_borrow_mut(|buf| {
                 if buf.len() < self.stack_need {
                     buf.resize(self.stack_need, MaybeUninit::uninit());
                 }
                 // Exactly the size the tree needs: tests rely on that.
-                f(&mut Stack::new(&mut buf[..self.stack_need]))
+                f(&mut buf[..self.stack_need])
             })
         }
     }
@@ -429,17 +444,16 @@ impl Bvh {
         let r = RayPrep::new(ray.origin, ray.direction, self.corners)?;
         let tree = self.tree();
         let found: Option<(usize, LaneHit)> = self.with_stack(|stack| match self.kernel {
-            Kernel::Portable => traverse::closest_near_first::<Portable>(tree, &r, t_max, stack),
-            // SAFETY: Kernel::Avx2 is only chosen when the CPU has it.
+            Kernel::Portable => traverse::closest_near_first(Portable, tree, &r, t_max, stack),
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 => unsafe { crate::simd_x86::closest(tree, &r, t_max, stack) },
+            Kernel::Avx2(k) => k.closest(tree, &r, t_max, stack),
         });
         self.hit_of(found)
     }
 
     /// A traversal's answer (slot and lane hit) as the caller's [`Hit`].
     #[inline(always)]
-    fn hit_of(&self, found: Option<(usize, LaneHit)>) -> Option<Hit> {
+    pub(crate) fn hit_of(&self, found: Option<(usize, LaneHit)>) -> Option<Hit> {
         found.map(|(slot, h)| Hit { triangle: self.ids[slot], t: h.t, u: h.u, v: h.v })
     }
 
@@ -466,12 +480,11 @@ impl Bvh {
             };
             let both = self.with_two_stacks(|sa, sb| match self.kernel {
                 Kernel::Portable => [
-                    traverse::closest_near_first::<Portable>(tree, &a, t_max, sa),
-                    traverse::closest_near_first::<Portable>(tree, &b, t_max, sb),
+                    traverse::closest_near_first(Portable, tree, &a, t_max, sa),
+                    traverse::closest_near_first(Portable, tree, &b, t_max, sb),
                 ],
-                // SAFETY: Kernel::Avx2 is only chosen when the CPU has it.
                 #[cfg(target_arch = "x86_64")]
-                Kernel::Avx2 => unsafe { crate::simd_x86::closest_pair(tree, [&a, &b], t_max, sa, sb) },
+                Kernel::Avx2(k) => k.closest_pair(tree, [&a, &b], t_max, sa, sb),
             });
             found[0] = self.hit_of(both[0]);
             found[1] = self.hit_of(both[1]);
@@ -495,10 +508,9 @@ impl Bvh {
         };
         let tree = self.tree();
         self.with_stack(|stack| match self.kernel {
-            Kernel::Portable => traverse::occluded::<Portable>(tree, &r, t_max, stack),
-            // SAFETY: Kernel::Avx2 is only chosen when the CPU has it.
+            Kernel::Portable => traverse::occluded(Portable, tree, &r, t_max, stack),
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 => unsafe { crate::simd_x86::occluded(tree, &r, t_max, stack) },
+            Kernel::Avx2(k) => k.occluded(tree, &r, t_max, stack),
         })
     }
 }

@@ -22,6 +22,10 @@
 //!   no box missed through rounding) and a stack sized from the tree's
 //!   measured depth (deep trees use a per-thread buffer; never a silent
 //!   overflow).
+//! - Packet traversal (`packet/`): [`Bvh::closest_hits_coherent`] and
+//!   [`Bvh::occluded_coherent`] trace groups of 8 coherent rays through
+//!   the tree together (a whole-packet interval test, then the rays in
+//!   SIMD lanes), with answers bit-equal to the single-ray queries.
 //! - Triangles are tested with the watertight test of Woop, Benthin and
 //!   Wald (JCGT 2013) (`watertight.rs`): a ray aimed at a shared edge or
 //!   vertex of a closed mesh always hits one of its triangles.
@@ -43,6 +47,7 @@ mod collapse;
 mod layout;
 mod node;
 mod offset;
+mod packet;
 mod quantize;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;

@@ -4,9 +4,15 @@
 //! exact steps of `watertight::intersect_lane` so the answers are
 //! bit-equal to the portable path.
 //!
-//! The helpers are `#[inline(always)]` without `target_feature`; they are
-//! only ever inlined into the two `target_feature` entry points below,
-//! which is where their intrinsics get compiled.
+//! Soundness is a type: an [`Avx2`] value can only be made by
+//! [`Avx2::detect`], which checks the CPU, so holding one proves that the
+//! AVX2 and FMA instructions exist. Every safe method takes one; the
+//! `unsafe` helpers below require the same of their caller.
+//!
+//! The helpers are `#[inline(always)]` without `target_feature`; the
+//! traversals are entered through the `target_feature` functions at the
+//! end of this file, into which they are inlined, which is where their
+//! intrinsics get compiled as single instructions.
 use std::arch::x86_64::*;
 
 use crate::layout::TriBlock;
@@ -14,80 +20,107 @@ use crate::node::{Node, T_SLACK};
 use crate::traverse::{self, Kernel, Stack, Tree};
 use crate::watertight::{LaneHit, RayPrep, edge_functions_f64};
 
-/// Whether this CPU can run the AVX2 path.
-pub(crate) fn available() -> bool {
-    is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+/// Proof that this CPU has AVX2 and FMA: made only by [`Avx2::detect`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Avx2 {
+    _detected: (),
 }
 
-pub(crate) struct Avx2;
+impl Avx2 {
+    /// `Some` exactly when the CPU can run the AVX2 path.
+    pub(crate) fn detect() -> Option<Avx2> {
+        (is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")).then_some(Avx2 { _detected: () })
+    }
+
+    /// Closest hit through the AVX2 kernel.
+    pub(crate) fn closest(self, tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> Option<(usize, LaneHit)> {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { closest_tf(self, tree, r, t_max, stack) }
+    }
+
+    /// Two closest hits, interleaved, through the AVX2 kernel.
+    pub(crate) fn closest_pair(
+        self,
+        tree: Tree,
+        r: [&RayPrep; 2],
+        t_max: f32,
+        sa: &mut Stack,
+        sb: &mut Stack,
+    ) -> [Option<(usize, LaneHit)>; 2] {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { closest_pair_tf(self, tree, r, t_max, sa, sb) }
+    }
+
+    /// Occlusion through the AVX2 kernel.
+    pub(crate) fn occluded(self, tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> bool {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { occluded_tf(self, tree, r, t_max, stack) }
+    }
+}
 
 impl Kernel for Avx2 {
     #[inline(always)]
-    fn node(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
+    fn node(self, node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { node_avx2(node, r, t_max) }
     }
     #[inline(always)]
-    fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
-        unsafe {
-            let h = block_avx2(block, lanes, r, t_max);
-            if h.mask == 0 {
-                return None;
-            }
-            // Smallest t, lowest lane on ties (as the scalar loop does).
-            let mut lane = h.mask.trailing_zeros() as usize;
-            let mut rest = h.mask & (h.mask - 1);
-            while rest != 0 {
-                let l = rest.trailing_zeros() as usize;
-                rest &= rest - 1;
-                if h.t[l] < h.t[lane] {
-                    lane = l;
-                }
-            }
-            Some((lane, LaneHit { t: h.t[lane], u: h.v[lane] / h.det[lane], v: h.w[lane] / h.det[lane] }))
+    fn closest(self, block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        let h = unsafe { block_avx2(block, lanes, r, t_max) };
+        if h.mask == 0 {
+            return None;
         }
+        // Smallest t, lowest lane on ties (as the scalar loop does).
+        let mut lane = h.mask.trailing_zeros() as usize;
+        let mut rest = h.mask & (h.mask - 1);
+        while rest != 0 {
+            let l = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            if h.t[l] < h.t[lane] {
+                lane = l;
+            }
+        }
+        Some((lane, LaneHit { t: h.t[lane], u: h.v[lane] / h.det[lane], v: h.w[lane] / h.det[lane] }))
     }
     #[inline(always)]
-    fn any(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> bool {
+    fn any(self, block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> bool {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { block_avx2(block, lanes, r, t_max).mask != 0 }
     }
 }
 
-/// Closest hit through the AVX2 kernel.
-///
-/// # Safety
-/// The CPU must support AVX2 and FMA ([`available`]).
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn closest(tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> Option<(usize, LaneHit)> {
-    traverse::closest_near_first::<Avx2>(tree, r, t_max, stack)
+fn closest_tf(k: Avx2, tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> Option<(usize, LaneHit)> {
+    traverse::closest_near_first(k, tree, r, t_max, stack)
 }
 
-/// Two closest hits, interleaved, through the AVX2 kernel.
-///
-/// # Safety
-/// The CPU must support AVX2 and FMA ([`available`]).
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn closest_pair(
+fn closest_pair_tf(
+    k: Avx2,
     tree: Tree,
     r: [&RayPrep; 2],
     t_max: f32,
     sa: &mut Stack,
     sb: &mut Stack,
 ) -> [Option<(usize, LaneHit)>; 2] {
-    traverse::closest_near_first_pair::<Avx2>(tree, r, t_max, sa, sb)
+    traverse::closest_near_first_pair(k, tree, r, t_max, sa, sb)
 }
 
-/// Occlusion through the AVX2 kernel.
-///
-/// # Safety
-/// The CPU must support AVX2 and FMA ([`available`]).
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn occluded(tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> bool {
-    traverse::occluded::<Avx2>(tree, r, t_max, stack)
+fn occluded_tf(k: Avx2, tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> bool {
+    traverse::occluded(k, tree, r, t_max, stack)
 }
 
 /// 8 quantized planes as floats.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA (the caller holds an [`Avx2`]); so for
+/// every `unsafe fn` below.
 #[inline(always)]
 unsafe fn planes(q: &[u8; 8]) -> __m256 {
+    // SAFETY: AVX2 per this function's contract; the load reads the 8
+    // bytes of `q`.
     unsafe { _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(q.as_ptr() as *const __m128i))) }
 }
 
@@ -96,9 +129,13 @@ unsafe fn planes(q: &[u8; 8]) -> __m256 {
 /// portable path, inside the same slack.
 #[inline(always)]
 unsafe fn ray_terms_sse(n: &Node, r: &RayPrep) -> (__m128, __m128, __m128) {
+    // SAFETY: AVX2/FMA per the contract of `planes`; the aligned loads
+    // read 16-byte aligned fields (`Node` is `align(16)` with `p` first,
+    // `Lanes4` is `align(16)`).
     unsafe {
-        // p.x, p.y, p.z and (junk) the e/imask bytes.
-        let p = _mm_load_ps(n.p.as_ptr());
+        // p.x, p.y, p.z and (junk) the e/imask bytes: the node's first 16
+        // bytes, read through a pointer to the whole node.
+        let p = _mm_load_ps((n as *const Node).cast::<f32>());
         // e[0..3] (and imask) widened to u32, shifted into f32 exponents.
         let e_bytes = _mm_cvtsi32_si128(i32::from_le_bytes([n.e[0], n.e[1], n.e[2], 0]));
         let e = _mm_castsi128_ps(_mm_slli_epi32::<23>(_mm_cvtepu8_epi32(e_bytes)));
@@ -113,6 +150,7 @@ unsafe fn ray_terms_sse(n: &Node, r: &RayPrep) -> (__m128, __m128, __m128) {
 /// One axis of the 8-child slab test: updates the `t0`/`t1` accumulators.
 #[inline(always)]
 unsafe fn slab<const A: i32>(n: &Node, r: &RayPrep, terms: (__m128, __m128, __m128), t0: &mut __m256, t1: &mut __m256) {
+    // SAFETY: AVX2/FMA per the contract of `planes`; register operations only.
     unsafe {
         let (s, lo, hi) = terms;
         let pick = |x: __m128| _mm256_broadcastss_ps(_mm_permute_ps::<A>(x));
@@ -129,6 +167,8 @@ unsafe fn slab<const A: i32>(n: &Node, r: &RayPrep, terms: (__m128, __m128, __m1
 /// `Node::intersect`, all 8 children at once (same bounds, FMA rounding).
 #[inline(always)]
 unsafe fn node_avx2(n: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
+    // SAFETY: AVX2/FMA per the contract of `planes`; the store writes the
+    // 8 floats of `near`.
     unsafe {
         let terms = ray_terms_sse(n, r);
         let mut t0 = _mm256_setzero_ps();
@@ -149,6 +189,8 @@ unsafe fn node_avx2(n: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
 /// `meta = 0` and add nothing.)
 #[inline(always)]
 unsafe fn child_bits_masked(n: &Node, hit: __m256i) -> u32 {
+    // SAFETY: AVX2 per the contract of `planes`; the load reads the 8
+    // bytes of `meta`.
     unsafe {
         let meta = _mm256_cvtepu8_epi32(_mm_loadl_epi64(n.meta.as_ptr() as *const __m128i));
         let shift = _mm256_and_si256(meta, _mm256_set1_epi32(31));
@@ -174,6 +216,9 @@ struct BlockHits {
 /// can hit).
 #[inline(always)]
 unsafe fn block_avx2(b: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> BlockHits {
+    // SAFETY: AVX2/FMA per the contract of `planes`; the aligned loads
+    // read rows of 4 floats of `TriBlock` (`align(16)`, rows of 16 bytes);
+    // the unaligned stores and loads stay inside local `[f32; 4]` arrays.
     unsafe {
         let [kx, ky, kz] = r.k.map(usize::from);
         let (ox, oy, oz) = (_mm_set1_ps(r.org[kx]), _mm_set1_ps(r.org[ky]), _mm_set1_ps(r.org[kz]));
@@ -252,15 +297,10 @@ mod tests {
 
     #[test]
     fn simd_box_test_is_conservative() {
-        if !available() {
+        let Some(k) = Avx2::detect() else {
             return;
-        }
-        let n = crate::node::tests::check_conservative(|n, r, t| unsafe { node_avx2_entry(n, r, t) });
+        };
+        let n = crate::node::tests::check_conservative(|n, r, t| k.node(n, r, t).0);
         assert!(n > 10_000);
-    }
-
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn node_avx2_entry(n: &Node, r: &RayPrep, t: f32) -> u32 {
-        unsafe { node_avx2(n, r, t).0 }
     }
 }

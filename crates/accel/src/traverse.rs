@@ -22,35 +22,56 @@ use crate::watertight::{self, LaneHit, RayPrep};
 
 /// Box tests use the current closest `t` enlarged by this factor, so a
 /// triangle whose rounded `t` is just below it is never culled.
-const TMAX_GROW: f32 = 1.0 + 1.0 / 65536.0;
+pub(crate) const TMAX_GROW: f32 = 1.0 + 1.0 / 65536.0;
 
-/// The ray–box and ray–triangle tests the traversal is built from.
-pub(crate) trait Kernel {
+/// The ray–box and ray–triangle tests the traversal is built from. A
+/// kernel is a value: for the AVX2 one, the proof that the CPU has it.
+pub(crate) trait Kernel: Copy {
     /// Traversal hit mask of `node`'s children (see `Node::child_bits`)
     /// and each child's entry distance (meaningful for the hit ones).
-    fn node(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]);
-    /// Closest hit with 0 < t < `t_max` among the lanes in `lanes`.
-    fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)>;
+    fn node(self, node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]);
+    /// Closest hit with 0 < t < `t_max` among the lanes in `lanes`; ties
+    /// go to the lowest lane.
+    fn closest(self, block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)>;
     /// Whether any lane in `lanes` is hit with 0 < t < `t_max`.
-    fn any(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> bool;
+    fn any(self, block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> bool;
 }
 
 /// Plain Rust tests: `Node::intersect` and the scalar watertight test.
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Portable;
 
 impl Kernel for Portable {
     #[inline(always)]
-    fn node(node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
+    fn node(self, node: &Node, r: &RayPrep, t_max: f32) -> (u32, [f32; 8]) {
         node.intersect(r, t_max)
     }
     #[inline(always)]
-    fn closest(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
+    fn closest(self, block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> Option<(usize, LaneHit)> {
         watertight::closest_in_block(block, lanes, r, t_max)
     }
     #[inline(always)]
-    fn any(block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> bool {
+    fn any(self, block: &TriBlock, lanes: u32, r: &RayPrep, t_max: f32) -> bool {
         watertight::any_in_block(block, lanes, r, t_max)
     }
+}
+
+/// The closest-hit order: smaller `t` first, then the lower triangle
+/// slot. It does not depend on the order in which triangles are met, so
+/// every traversal (single ray, pair, packet) gives the same answer.
+#[inline(always)]
+pub(crate) fn nearer(t: f32, slot: usize, best: &Option<(usize, LaneHit)>) -> bool {
+    match best {
+        None => true,
+        Some((s, h)) => t < h.t || (t == h.t && slot < *s),
+    }
+}
+
+/// The `t_max` to give a block test so that a hit at exactly the current
+/// best `t` is still reported (its slot may be lower).
+#[inline(always)]
+pub(crate) fn block_limit(t_max: f32, best: &Option<(usize, LaneHit)>) -> f32 {
+    if best.is_some() { t_max.next_up() } else { t_max }
 }
 
 /// The parts of a BVH the traversal reads.
@@ -61,24 +82,24 @@ pub(crate) struct Tree<'a> {
 }
 
 /// A traversal stack over caller-provided, uninitialised storage.
-pub(crate) struct Stack<'a> {
-    buf: &'a mut [MaybeUninit<u64>],
+pub(crate) struct Stack<'a, T: Copy = u64> {
+    buf: &'a mut [MaybeUninit<T>],
     len: usize,
 }
 
-impl<'a> Stack<'a> {
-    pub fn new(buf: &'a mut [MaybeUninit<u64>]) -> Self {
+impl<'a, T: Copy> Stack<'a, T> {
+    pub fn new(buf: &'a mut [MaybeUninit<T>]) -> Self {
         Stack { buf, len: 0 }
     }
     #[inline(always)]
-    fn push(&mut self, v: u64) {
+    pub(crate) fn push(&mut self, v: T) {
         // Bounds-checked: the build sizes the stack from the tree depth, so
         // this cannot fail, but if it ever did it must not go unnoticed.
         self.buf[self.len].write(v);
         self.len += 1;
     }
     #[inline(always)]
-    fn pop(&mut self) -> Option<u64> {
+    pub(crate) fn pop(&mut self) -> Option<T> {
         if self.len == 0 {
             return None;
         }
@@ -98,7 +119,9 @@ fn pack(base: u32, mask: u32) -> u64 {
 /// `None` to stop at once). Returns after the tree is exhausted.
 #[inline(always)]
 fn walk<K: Kernel>(
+    k: K,
     tree: Tree,
+    start: u32,
     r: &RayPrep,
     mut t_max: f32,
     stack: &mut Stack,
@@ -107,8 +130,8 @@ fn walk<K: Kernel>(
     if tree.nodes.is_empty() {
         return;
     }
-    // The root as the only child of a virtual parent.
-    let (mut group_base, mut group_mask) = (0u32, 0x8000_0000u32);
+    // The start node as the only child of a virtual parent.
+    let (mut group_base, mut group_mask) = (start, 0x8000_0000u32);
     let (mut slot_base, mut slot_mask) = (0u32, 0u32);
     loop {
         while slot_mask != 0 {
@@ -131,7 +154,7 @@ fn walk<K: Kernel>(
             // Inner children are stored in slot order: count those before.
             let rel = (group_mask & 0xff & ((1 << slot) - 1)).count_ones();
             let node = &tree.nodes[(group_base + rel) as usize];
-            let (hits, _) = K::node(node, r, t_max * TMAX_GROW);
+            let (hits, _) = k.node(node, r, t_max * TMAX_GROW);
             group_base = node.child_base;
             group_mask = (hits & 0xff00_0000) | node.imask as u32;
             slot_base = node.slot_base;
@@ -165,13 +188,33 @@ pub(crate) fn stack_need(depth: usize) -> usize {
 /// dropped without loading it.
 #[inline(always)]
 pub(crate) fn closest_near_first<K: Kernel>(
+    k: K,
     tree: Tree,
     r: &RayPrep,
     t_max: f32,
     stack: &mut Stack,
 ) -> Option<(usize, LaneHit)> {
     let mut walk = NearFirst::new(tree, t_max);
-    while walk.step::<K>(tree, r, stack) {}
+    while walk.step(k, tree, r, stack) {}
+    walk.best
+}
+
+/// Continues a closest-hit search below node `start` for one ray whose
+/// best hit so far is `best` (with `t_max` its `t`, or the query's limit):
+/// the single-ray fallback of a packet that has thinned out. Returns the
+/// best hit over `best` and the subtree.
+#[inline(always)]
+pub(crate) fn closest_below<K: Kernel>(
+    k: K,
+    tree: Tree,
+    start: u32,
+    r: &RayPrep,
+    t_max: f32,
+    best: Option<(usize, LaneHit)>,
+    stack: &mut Stack,
+) -> Option<(usize, LaneHit)> {
+    let mut walk = NearFirst { index: start, t_max, best, live: true };
+    while walk.step(k, tree, r, stack) {}
     walk.best
 }
 
@@ -181,6 +224,7 @@ pub(crate) fn closest_near_first<K: Kernel>(
 /// The answers are those of two separate calls.
 #[inline(always)]
 pub(crate) fn closest_near_first_pair<K: Kernel>(
+    k: K,
     tree: Tree,
     r: [&RayPrep; 2],
     t_max: f32,
@@ -190,14 +234,14 @@ pub(crate) fn closest_near_first_pair<K: Kernel>(
     let (mut a, mut b) = (NearFirst::new(tree, t_max), NearFirst::new(tree, t_max));
     let (mut live_a, mut live_b) = (true, true);
     while live_a && live_b {
-        live_a = a.step::<K>(tree, r[0], sa);
-        live_b = b.step::<K>(tree, r[1], sb);
+        live_a = a.step(k, tree, r[0], sa);
+        live_b = b.step(k, tree, r[1], sb);
     }
     while live_a {
-        live_a = a.step::<K>(tree, r[0], sa);
+        live_a = a.step(k, tree, r[0], sa);
     }
     while live_b {
-        live_b = b.step::<K>(tree, r[1], sb);
+        live_b = b.step(k, tree, r[1], sb);
     }
     [a.best, b.best]
 }
@@ -220,12 +264,12 @@ impl NearFirst {
 
     /// Visits one node and picks the next; false once the walk is over.
     #[inline(always)]
-    fn step<K: Kernel>(&mut self, tree: Tree, r: &RayPrep, stack: &mut Stack) -> bool {
+    fn step<K: Kernel>(&mut self, k: K, tree: Tree, r: &RayPrep, stack: &mut Stack) -> bool {
         if !self.live {
             return false;
         }
         let node = &tree.nodes[self.index as usize];
-        let (hits, near) = K::node(node, r, self.t_max * TMAX_GROW);
+        let (hits, near) = k.node(node, r, self.t_max * TMAX_GROW);
         let mut slot_mask = hits & 0x00ff_ffff;
         while slot_mask != 0 {
             let block = slot_mask.trailing_zeros() / LANES as u32;
@@ -233,7 +277,10 @@ impl NearFirst {
             let lanes = (slot_mask >> shift) & ((1 << LANES) - 1);
             slot_mask &= !(((1 << LANES) - 1) << shift);
             let block = (node.slot_base / LANES as u32 + block) as usize;
-            if let Some((lane, h)) = K::closest(&tree.blocks[block], lanes, r, self.t_max) {
+            let limit = block_limit(self.t_max, &self.best);
+            if let Some((lane, h)) = k.closest(&tree.blocks[block], lanes, r, limit)
+                && nearer(h.t, block * LANES + lane, &self.best)
+            {
                 self.best = Some((block * LANES + lane, h));
                 self.t_max = h.t;
             }
@@ -290,10 +337,24 @@ impl NearFirst {
 
 /// Whether anything is hit with 0 < t < `t_max`; stops at the first hit.
 #[inline(always)]
-pub(crate) fn occluded<K: Kernel>(tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> bool {
+pub(crate) fn occluded<K: Kernel>(k: K, tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> bool {
+    occluded_below(k, tree, 0, r, t_max, stack)
+}
+
+/// [`occluded`] restricted to the subtree of node `start` (the single-ray
+/// fallback of a thinned-out packet).
+#[inline(always)]
+pub(crate) fn occluded_below<K: Kernel>(
+    k: K,
+    tree: Tree,
+    start: u32,
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+) -> bool {
     let mut hit = false;
-    walk::<K>(tree, r, t_max, stack, |block, lanes, t| {
-        if K::any(&tree.blocks[block], lanes, r, t) {
+    walk(k, tree, start, r, t_max, stack, |block, lanes, t| {
+        if k.any(&tree.blocks[block], lanes, r, t) {
             hit = true;
             None
         } else {

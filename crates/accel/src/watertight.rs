@@ -26,6 +26,7 @@ pub(crate) struct Lanes4(pub [f32; 4]);
 
 /// Everything about a ray that its box and triangle tests reuse, computed
 /// once per query.
+#[derive(Clone, Copy)]
 pub(crate) struct RayPrep {
     /// World-space origin; `inv4` repeats `inv` padded to four lanes for
     /// SIMD loads.

@@ -81,7 +81,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let (width, height) = settings::image_size(args.width, args.height, scene.active_camera())?;
-    settings::check_framebuffer(width, height, args.scene.max_memory())?;
+    settings::check_framebuffer(width, height, rayon::current_num_threads(), args.scene.max_memory())?;
 
     let start = Instant::now();
     let bvh = Bvh::build(&scene.positions);

@@ -112,9 +112,12 @@ pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> a
 /// the largest encoding buffer (EXR float RGBA).
 pub const BYTES_PER_PIXEL: u64 = 16 + 16;
 
-/// Refuses an image whose buffers would not fit in `max_memory`.
-pub fn check_framebuffer(width: u32, height: u32, max_memory: u64) -> anyhow::Result<()> {
-    let need = width as u64 * height as u64 * BYTES_PER_PIXEL;
+/// Refuses an image whose buffers would not fit in `max_memory`: the
+/// film and its encoding, plus each rendering thread's scratch (bounded,
+/// whatever the width and sample count).
+pub fn check_framebuffer(width: u32, height: u32, threads: usize, max_memory: u64) -> anyhow::Result<()> {
+    let need =
+        width as u64 * height as u64 * BYTES_PER_PIXEL + threads as u64 * strahl_shade::scratch_bytes_per_thread();
     if need > max_memory {
         return Err(usage(format!(
             "a {width}×{height} image would need about {} of memory, more than the limit of {} (--max-memory)",
@@ -179,6 +182,15 @@ mod tests {
         assert_eq!(image_size(None, None, &camera(Some(2.0))).unwrap(), (800, 400));
         assert_eq!(image_size(None, Some(100), &camera(Some(2.0))).unwrap(), (200, 100));
         assert!(image_size(Some(65_535), None, &camera(Some(0.5))).is_err());
+    }
+
+    #[test]
+    fn thread_scratch_counts_against_the_limit() {
+        let film = 100 * 100 * BYTES_PER_PIXEL;
+        let per_thread = strahl_shade::scratch_bytes_per_thread();
+        assert!(per_thread > 0 && per_thread < 1 << 20, "{per_thread}");
+        assert!(check_framebuffer(100, 100, 4, film + 4 * per_thread).is_ok());
+        assert!(check_framebuffer(100, 100, 4, film + 4 * per_thread - 1).is_err());
     }
 
     #[test]

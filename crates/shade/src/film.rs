@@ -6,10 +6,3 @@ pub struct Film {
     pub height: u32,
     pub pixels: Vec<[f32; 4]>,
 }
-
-impl Film {
-    /// The pixel in column `i` (from the left) and row `j` (from the top).
-    pub fn pixel(&self, i: u32, j: u32) -> [f32; 4] {
-        self.pixels[(j * self.width + i) as usize]
-    }
-}

@@ -14,6 +14,7 @@
 mod camera_rays;
 mod film;
 mod lighting;
+mod packet_row;
 mod render;
 mod sampling;
 mod settings;
@@ -22,7 +23,7 @@ mod texture_sample;
 pub use camera_rays::CameraRays;
 pub use film::Film;
 pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_window, spot_falloff};
-pub use render::{RayCounts, Renderer, render};
+pub use render::{RayCounts, RowPath, render, render_with, scratch_bytes_per_thread};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
 pub use texture_sample::{TexelDecode, srgb_to_linear};

@@ -1,20 +1,56 @@
 //! The per-pixel loop and the shading of one hit (contract, Shading 1–9).
+//!
+//! Rows are traced in chunks of at most [`CHUNK_RAYS`] camera rays (a
+//! pixel's samples in order, then the next pixel's), so a thread's
+//! scratch is bounded whatever the width and sample count
+//! ([`scratch_bytes_per_thread`]). Two row renderers share the shading
+//! steps below: the plain one here (any scene), and the packet one in
+//! `packet_row.rs` for the scenes [`RowPath::choose`] gives it.
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use strahl_accel::{Bvh, Hit, Ray, offset_ray_origin};
-use strahl_scene::Scene;
+use strahl_scene::{Lightsource, Phong, Scene};
 
 use crate::lighting::{LightSample, light_factor, phong_terms};
+use crate::packet_row::PacketScratch;
+use crate::sampling::PixelSampler;
 use crate::texture_sample::TexelDecode;
-use crate::{CameraRays, Film, RenderSettings, TextureDecode, pixel_samples};
+use crate::{CameraRays, Film, RenderSettings, TextureDecode};
+
+/// Camera rays traced per batch: bounds the per-thread scratch.
+pub(crate) const CHUNK_RAYS: usize = 256;
 
 /// How many rays a render traced.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RayCounts {
     pub camera: u64,
     pub shadow: u64,
+}
+
+/// Which row renderer runs. Both give the same bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RowPath {
+    /// One ray at a time (camera rays in interleaved pairs): any scene.
+    Single,
+    /// Camera and shadow rays in packets of 8 (`packet_row.rs`).
+    Packets,
+}
+
+impl RowPath {
+    /// Packets for the scenes they serve: opaque, single-level geometry
+    /// with the plain closest-hit and shadow queries (today every scene;
+    /// a scene needing any-hit filters or instances must take `Single`).
+    pub fn choose(scene: &Scene) -> RowPath {
+        if crate::packet_row::suits(scene) { RowPath::Packets } else { RowPath::Single }
+    }
+}
+
+/// Bytes of scratch each rendering thread holds (both row renderers'
+/// buffers at their bound), for the memory limit.
+pub fn scratch_bytes_per_thread() -> u64 {
+    (CHUNK_RAYS * (size_of::<Ray>() + size_of::<Option<Hit>>())) as u64 + PacketScratch::BYTES
 }
 
 /// Renders `scene` through its active camera. `progress(rows_done, rows)`
@@ -26,14 +62,29 @@ pub fn render(
     settings: &RenderSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> (Film, RayCounts) {
+    render_with(scene, bvh, settings, RowPath::choose(scene), progress)
+}
+
+/// [`render`] with the row renderer given (tests and benchmarks compare
+/// the two).
+pub fn render_with(
+    scene: &Scene,
+    bvh: &Bvh,
+    settings: &RenderSettings,
+    path: RowPath,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> (Film, RayCounts) {
     let renderer = Renderer::new(scene, bvh, settings);
     let (w, h) = (settings.width as usize, settings.height as usize);
     let mut pixels = vec![[0.0f32; 4]; w * h];
     let rows_done = AtomicUsize::new(0);
     let shadow_rays = AtomicU64::new(0);
-    pixels.par_chunks_mut(w).enumerate().for_each_init(RowScratch::default, |scratch, (j, row)| {
+    pixels.par_chunks_mut(w).enumerate().for_each_init(Scratch::default, |scratch, (j, row)| {
         let mut shadow = 0;
-        renderer.row(j as u32, row, scratch, &mut shadow);
+        match path {
+            RowPath::Single => renderer.row(j as u32, row, &mut scratch.single, &mut shadow),
+            RowPath::Packets => renderer.row_packets(j as u32, row, &mut scratch.packets, &mut shadow),
+        }
         shadow_rays.fetch_add(shadow, Ordering::Relaxed);
         progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
     });
@@ -41,23 +92,75 @@ pub fn render(
     (Film { width: settings.width, height: settings.height, pixels }, counts)
 }
 
-/// A row's camera rays and their hits, reused from row to row by a thread.
+/// A thread's reusable buffers (the row renderer not in use leaves its
+/// part empty).
 #[derive(Default)]
-pub struct RowScratch {
+struct Scratch {
+    single: RowScratch,
+    packets: PacketScratch,
+}
+
+/// A chunk's camera rays and their hits.
+#[derive(Default)]
+struct RowScratch {
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
 }
 
 /// Everything one pixel needs, shared read-only by all threads.
-pub struct Renderer<'a> {
-    scene: &'a Scene,
-    bvh: &'a Bvh,
-    settings: &'a RenderSettings,
+pub(crate) struct Renderer<'a> {
+    pub(crate) scene: &'a Scene,
+    pub(crate) bvh: &'a Bvh,
+    pub(crate) settings: &'a RenderSettings,
     camera: CameraRays,
+    sampler: PixelSampler,
     base_decode: TexelDecode,
     emissive_decode: TexelDecode,
     /// Σ over all lights of their ambient intensity, plus `--ambient`.
     ambient_intensity: Vec3,
+}
+
+/// A hit point with what its lights need (Shading steps 1–2 done).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Surface {
+    triangle: u32,
+    /// Barycentric weights of v0, v1, v2.
+    w: Vec3,
+    /// World-space point, unit geometric normal, unit shading normal
+    /// turned toward the eye, unit direction toward the eye.
+    p: Vec3,
+    geometric: Vec3,
+    n: Vec3,
+    a: Vec3,
+    phong: Phong,
+}
+
+/// One light's contribution to a surface, if its shadow ray is clear.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LightTerm {
+    pub shadow_ray: Ray,
+    pub t_max: f32,
+    pub color: Vec3,
+}
+
+/// The running sum of a pixel's samples.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct PixelSum {
+    sum: Vec3,
+    covered: u32,
+}
+
+impl PixelSum {
+    pub fn add(&mut self, color: Vec3, covered: bool) {
+        self.sum += color;
+        self.covered += covered as u32;
+    }
+    /// Linear RGB and coverage averaged over `spp` samples.
+    pub fn average(self, spp: usize) -> [f32; 4] {
+        let n = spp as f32;
+        let c = self.sum / n;
+        [c.x, c.y, c.z, self.covered as f32 / n]
+    }
 }
 
 impl<'a> Renderer<'a> {
@@ -68,52 +171,73 @@ impl<'a> Renderer<'a> {
             bvh,
             settings,
             camera: CameraRays::new(scene.active_camera(), settings.width, settings.height),
+            sampler: PixelSampler::new(settings.spp),
             base_decode: TexelDecode::new(settings.texture_decode),
             emissive_decode: TexelDecode::new(TextureDecode::Srgb),
             ambient_intensity,
         }
     }
 
-    /// Row `j` into `row` (one pixel per entry): linear RGB and coverage,
-    /// averaged over each pixel's samples; adds the shadow rays it traced
-    /// to `shadow_rays`. All camera rays of the row are traced first, as a
-    /// batch (the BVH interleaves them in pairs), then shaded sample by
-    /// sample in order.
-    pub fn row(&self, j: u32, row: &mut [[f32; 4]], scratch: &mut RowScratch, shadow_rays: &mut u64) {
-        let spp = self.settings.spp.max(1) as usize;
-        scratch.rays.clear();
-        for i in 0..row.len() as u32 {
-            pixel_samples(i, j, self.settings.spp, |u, v| scratch.rays.push(self.camera.ray(i, j, u, v)));
-        }
-        debug_assert_eq!(scratch.rays.len(), row.len() * spp);
-        scratch.hits.resize(scratch.rays.len(), None);
-        self.bvh.closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.hits);
-        let samples = scratch.rays.chunks_exact(spp).zip(scratch.hits.chunks_exact(spp));
-        for (px, (rays, hits)) in row.iter_mut().zip(samples) {
-            let mut sum = Vec3::ZERO;
-            let mut covered = 0u32;
-            for (ray, hit) in rays.iter().zip(hits) {
-                match hit {
-                    Some(hit) => {
-                        sum += self.shade(ray, hit, shadow_rays);
-                        covered += 1;
-                    }
-                    None => sum += self.settings.background,
-                }
-            }
-            let n = spp as f32;
-            let c = sum / n;
-            *px = [c.x, c.y, c.z, covered as f32 / n];
+    /// Samples per pixel (at least 1).
+    pub fn spp(&self) -> usize {
+        self.settings.spp.max(1) as usize
+    }
+
+    /// Camera rays `start..end` of row `j` (ray `k` is sample `k % spp` of
+    /// pixel `k / spp`) into `rays`.
+    pub fn camera_rays(&self, j: u32, start: usize, end: usize, rays: &mut Vec<Ray>) {
+        let spp = self.spp();
+        rays.clear();
+        for k in start..end {
+            let (i, s) = ((k / spp) as u32, (k % spp) as u32);
+            let (u, v) = self.sampler.offset(i, j, s);
+            rays.push(self.camera.ray(i, j, u, v));
         }
     }
 
-    /// The shaded color of the nearest hit, or `None` for a miss.
-    pub fn trace(&self, ray: &Ray, shadow_rays: &mut u64) -> Option<Vec3> {
-        let hit = self.bvh.closest_hit(ray, f32::INFINITY)?;
-        Some(self.shade(ray, &hit, shadow_rays))
+    /// Row `j` into `row` (one pixel per entry): linear RGB and coverage,
+    /// averaged over each pixel's samples; adds the shadow rays it traced
+    /// to `shadow_rays`. Camera rays are traced a chunk at a time, as a
+    /// batch (the BVH interleaves them in pairs), then shaded sample by
+    /// sample in order.
+    fn row(&self, j: u32, row: &mut [[f32; 4]], scratch: &mut RowScratch, shadow_rays: &mut u64) {
+        let spp = self.spp();
+        let total = row.len() * spp;
+        let mut pixel = PixelSum::default();
+        for start in (0..total).step_by(CHUNK_RAYS) {
+            let end = (start + CHUNK_RAYS).min(total);
+            self.camera_rays(j, start, end, &mut scratch.rays);
+            scratch.hits.resize(end - start, None);
+            self.bvh.closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.hits);
+            for (k, (ray, hit)) in (start..end).zip(scratch.rays.iter().zip(&scratch.hits)) {
+                match hit {
+                    Some(hit) => pixel.add(self.shade(ray, hit, shadow_rays), true),
+                    None => pixel.add(self.settings.background, false),
+                }
+                if k % spp == spp - 1 {
+                    row[k / spp] = pixel.average(spp);
+                    pixel = PixelSum::default();
+                }
+            }
+        }
     }
 
     fn shade(&self, ray: &Ray, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
+        let s = self.surface(ray, hit);
+        let mut color = self.ambient(&s);
+        for light in &self.scene.lights {
+            let Some(term) = self.light_term(&s, light) else { continue };
+            *shadow_rays += 1;
+            if !self.bvh.occluded(&term.shadow_ray, term.t_max) {
+                color += term.color;
+            }
+        }
+        self.finish(&s, color)
+    }
+
+    /// Steps 1–2: the hit point, its normals (the interpolated one turned
+    /// toward the eye), and its Phong coefficients.
+    pub fn surface(&self, ray: &Ray, hit: &Hit) -> Surface {
         let scene = self.scene;
         let t = hit.triangle as usize;
         let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
@@ -121,7 +245,6 @@ impl<'a> Renderer<'a> {
         let p = v0 * w.x + v1 * w.y + v2 * w.z;
         let geometric = (v1 - v0).cross(v2 - v0).normalize_or_zero();
 
-        // Steps 1–2: interpolated normal, turned toward the eye.
         let [n0, n1, n2] = scene.normals[t];
         let mut n = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
         if n == Vec3::ZERO {
@@ -137,59 +260,67 @@ impl<'a> Renderer<'a> {
             Some(c) => interpolate3(c, w),
             None => Vec3::ONE,
         };
-        let phong = material.phong(vertex_color);
+        Surface { triangle: hit.triangle, w, p, geometric, n, a, phong: material.phong(vertex_color) }
+    }
 
-        // Step 6: ambient over every light, visible or not.
-        let mut color = self.ambient_intensity * phong.ambient;
-        for light in &scene.lights {
-            if light.diffuse == Vec3::ZERO && light.specular == Vec3::ZERO {
-                continue;
-            }
-            let Some(sample) = LightSample::try_new(light, p) else { continue };
-            let l = sample.l;
-            let n_dot_l = n.dot(l);
-            if n_dot_l <= 0.0 {
-                continue;
-            }
-            let f = light_factor(light, &sample);
-            if f == 0.0 {
-                continue;
-            }
-            *shadow_rays += 1;
-            if self.shadowed(p, geometric, &sample) {
-                continue;
-            }
-            color += f * phong_terms(n, l, a, light, &phong);
+    /// Step 6's ambient term: over every light, visible or not.
+    pub fn ambient(&self, s: &Surface) -> Vec3 {
+        self.ambient_intensity * s.phong.ambient
+    }
+
+    /// Steps 3–6 for one light: its diffuse and specular contribution and
+    /// the shadow ray that decides it; `None` where the light adds nothing
+    /// (no diffuse or specular, behind the surface, attenuated to 0), so no
+    /// shadow ray is needed.
+    pub fn light_term(&self, s: &Surface, light: &Lightsource) -> Option<LightTerm> {
+        if light.diffuse == Vec3::ZERO && light.specular == Vec3::ZERO {
+            return None;
         }
+        let sample = LightSample::try_new(light, s.p)?;
+        let l = sample.l;
+        let n_dot_l = s.n.dot(l);
+        if n_dot_l <= 0.0 {
+            return None;
+        }
+        let f = light_factor(light, &sample);
+        if f == 0.0 {
+            return None;
+        }
+        let (shadow_ray, t_max) = shadow_ray(s.p, s.geometric, &sample);
+        Some(LightTerm { shadow_ray, t_max, color: f * phong_terms(s.n, l, s.a, light, &s.phong) })
+    }
 
-        // Step 7: the texture modulates the whole color.
+    /// Steps 7–8: the texture modulates the whole color, then emission is
+    /// added, unmodulated and unshadowed.
+    pub fn finish(&self, s: &Surface, mut color: Vec3) -> Vec3 {
+        let scene = self.scene;
+        let t = s.triangle as usize;
+        let material = &scene.materials[scene.material_ids[t] as usize];
         if let Some(tex) = &material.texture {
-            let uv = scene.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
+            let uv = scene.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
             color *= self.base_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
         }
-
-        // Step 8: emission, unmodulated and unshadowed.
         let mut emissive = material.emissive;
         if let Some(tex) = &material.emissive_texture {
-            let uv = scene.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
+            let uv = scene.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
             emissive *= self.emissive_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
         }
         color + emissive
     }
+}
 
-    /// Step 3: is the segment from p toward the light blocked? The origin is
-    /// moved off the surface along the geometric normal, on the light's side,
-    /// so that the triangle cannot shadow itself.
-    fn shadowed(&self, p: Vec3, geometric: Vec3, sample: &LightSample) -> bool {
-        let side = if geometric.dot(sample.l) >= 0.0 { geometric } else { -geometric };
-        let origin = offset_ray_origin(p, side);
-        if sample.distance.is_infinite() {
-            self.bvh.occluded(&Ray { origin, direction: sample.l }, f32::INFINITY)
-        } else {
-            // Aim at the light itself: t = 1 is the light's position.
-            let target = p + sample.l * sample.distance;
-            self.bvh.occluded(&Ray { origin, direction: target - origin }, 1.0)
-        }
+/// Step 3's shadow ray from p toward the light, and its `t_max`. The
+/// origin is moved off the surface along the geometric normal, on the
+/// light's side, so that the triangle cannot shadow itself; a light at a
+/// finite distance is aimed at (t = 1 is the light's position).
+fn shadow_ray(p: Vec3, geometric: Vec3, sample: &LightSample) -> (Ray, f32) {
+    let side = if geometric.dot(sample.l) >= 0.0 { geometric } else { -geometric };
+    let origin = offset_ray_origin(p, side);
+    if sample.distance.is_infinite() {
+        (Ray { origin, direction: sample.l }, f32::INFINITY)
+    } else {
+        let target = p + sample.l * sample.distance;
+        (Ray { origin, direction: target - origin }, 1.0)
     }
 }
 

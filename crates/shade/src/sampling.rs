@@ -21,6 +21,37 @@ pub fn pixel_samples(i: u32, j: u32, spp: u32, mut f: impl FnMut(f32, f32)) {
     }
 }
 
+/// [`pixel_samples`] one sample at a time, in any order: sample `s` of a
+/// pixel is the `s`-th offset `pixel_samples` gives (the generator is
+/// counter-based, so it can start at any sample).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PixelSampler {
+    spp: u32,
+    rows: u32,
+    cols: u32,
+}
+
+impl PixelSampler {
+    pub fn new(spp: u32) -> Self {
+        let (rows, cols) = if spp <= 1 { (1, 1) } else { strata(spp) };
+        PixelSampler { spp, rows, cols }
+    }
+
+    /// Offset (u, v) ∈ [0, 1)² of sample `s` of pixel (i, j).
+    #[inline]
+    pub fn offset(&self, i: u32, j: u32, s: u32) -> (f32, f32) {
+        if self.spp <= 1 {
+            return (0.5, 0.5);
+        }
+        let mut rng = PixelRng::new(i, j);
+        rng.skip(2 * s as u64);
+        let (cx, cy) = (s % self.cols, s / self.cols);
+        let u = (cx as f32 + rng.next_f32()) / self.cols as f32;
+        let v = (cy as f32 + rng.next_f32()) / self.rows as f32;
+        (u.min(ONE_BELOW_ONE), v.min(ONE_BELOW_ONE))
+    }
+}
+
 /// The stratification grid for `spp` samples: rows × cols = spp, rows the
 /// largest divisor of spp not above √spp.
 fn strata(spp: u32) -> (u32, u32) {
@@ -30,6 +61,8 @@ fn strata(spp: u32) -> (u32, u32) {
 
 const ONE_BELOW_ONE: f32 = 1.0 - f32::EPSILON / 2.0;
 
+const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
 /// A small counter-based generator (SplitMix64) keyed by the pixel.
 struct PixelRng(u64);
 
@@ -38,8 +71,13 @@ impl PixelRng {
         PixelRng(((j as u64) << 32 | i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03)
     }
 
+    /// Moves past `n` numbers.
+    fn skip(&mut self, n: u64) {
+        self.0 = self.0.wrapping_add(GAMMA.wrapping_mul(n));
+    }
+
     fn next_f32(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        self.0 = self.0.wrapping_add(GAMMA);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -76,6 +114,19 @@ mod tests {
             assert_eq!(cells.len(), spp as usize, "every stratum gets one sample (spp {spp})");
             assert!(rows * rows <= spp && rows * cols == spp);
             assert!(a.iter().all(|&(u, v)| (0.0..1.0).contains(&u) && (0.0..1.0).contains(&v)));
+        }
+    }
+
+    #[test]
+    fn one_sample_at_a_time_equals_the_sequence() {
+        for spp in [0, 1, 2, 3, 16, 17, 4096] {
+            let sampler = PixelSampler::new(spp);
+            let mut s = 0;
+            pixel_samples(77, 5, spp, |u, v| {
+                let (a, b) = sampler.offset(77, 5, s);
+                assert_eq!((a.to_bits(), b.to_bits()), (u.to_bits(), v.to_bits()), "spp {spp} sample {s}");
+                s += 1;
+            });
         }
     }
 

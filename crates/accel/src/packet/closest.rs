@@ -1,0 +1,128 @@
+//! Closest hits of a packet: one walk of the tree for up to 8 rays.
+//!
+//! A stack entry is a node, the rays that entered it and the smallest of
+//! their entry distances. At a node: the whole-packet interval test first
+//! (most children are missed by every ray and cost nothing more), then
+//! each remaining child against every ray of the entry; leaf triangles are
+//! tested per ray with that ray's own kernel test; inner children are
+//! pushed nearest last. A popped entry drops the rays whose best hit is
+//! already nearer than the entry distance; one ray left continues alone
+//! (the single-ray walk of that subtree).
+//!
+//! Every ray's answer is the one of its single query: the box tests can
+//! only keep more than the single walk keeps, the triangle tests are the
+//! same calls, and [`nearer`] does not depend on the order of the visits.
+use super::prep::{Lanes8, PacketPrep, WIDTH};
+use super::{Entry, PacketKernel};
+use crate::layout::LANES;
+use crate::node::T_SLACK;
+use crate::traverse::{Stack, TMAX_GROW, Tree, block_limit, closest_below, nearer};
+use crate::watertight::LaneHit;
+
+#[inline(always)]
+pub(crate) fn closest_packet<K: PacketKernel>(
+    k: K,
+    tree: Tree,
+    p: &PacketPrep,
+    t_max: f32,
+    stack: &mut Stack<Entry>,
+    single: &mut Stack,
+) -> [Option<(usize, LaneHit)>; WIDTH] {
+    let mut best: [Option<(usize, LaneHit)>; WIDTH] = [None; WIDTH];
+    // Per ray: the current limit (its best t, or the query's t_max) and
+    // the box tests' enlarged limit.
+    let mut limit = [t_max; WIDTH];
+    let mut grown = Lanes8([t_max * TMAX_GROW; WIDTH]);
+    if tree.nodes.is_empty() || p.valid == 0 {
+        return best;
+    }
+    stack.push(Entry { node: 0, rays: p.valid, dist: 0.0 });
+    while let Some(e) = stack.pop() {
+        let mut rays = 0u8;
+        let mut ub = 0.0f32;
+        for_each_bit(e.rays, |r| {
+            if e.dist <= grown.0[r] * (1.0 + T_SLACK) {
+                rays |= 1 << r;
+                ub = ub.max(grown.0[r]);
+            }
+        });
+        if rays == 0 {
+            continue;
+        }
+        if rays.count_ones() == 1 {
+            let r = rays.trailing_zeros() as usize;
+            best[r] = closest_below(k, tree, e.node, &p.rays[r], limit[r], best[r], single);
+            if let Some((_, h)) = best[r] {
+                limit[r] = h.t;
+                grown.0[r] = h.t * TMAX_GROW;
+            }
+            continue;
+        }
+        let node = &tree.nodes[e.node as usize];
+        let children = k.cull(node, p, ub);
+        if children == 0 {
+            continue;
+        }
+        let (hit, near) = k.lanes(node, p, children, rays, &grown);
+
+        // Leaves: each ray's triangle slots, then its block tests.
+        let mut slots = [0u32; WIDTH];
+        for_each_bit(children & !node.imask, |c| {
+            let bits = node.child_bits(c);
+            for_each_bit(hit[c], |r| slots[r] |= bits);
+        });
+        for_each_bit(rays, |r| {
+            let mut slot_mask = slots[r];
+            while slot_mask != 0 {
+                let block = slot_mask.trailing_zeros() / LANES as u32;
+                let shift = block * LANES as u32;
+                let lanes = (slot_mask >> shift) & ((1 << LANES) - 1);
+                slot_mask &= !(((1 << LANES) - 1) << shift);
+                let block = (node.slot_base / LANES as u32 + block) as usize;
+                let lim = block_limit(limit[r], &best[r]);
+                if let Some((lane, h)) = k.closest(&tree.blocks[block], lanes, &p.rays[r], lim)
+                    && nearer(h.t, block * LANES + lane, &best[r])
+                {
+                    best[r] = Some((block * LANES + lane, h));
+                    limit[r] = h.t;
+                    grown.0[r] = h.t * TMAX_GROW;
+                }
+            }
+        });
+
+        // Inner children, farthest pushed first so the nearest is next.
+        let mut kids = [(0.0f32, 0u32, 0u8); 8];
+        let mut n = 0;
+        for_each_bit(children & node.imask, |c| {
+            if hit[c] != 0 {
+                let rank = (node.imask as u32 & ((1 << c) - 1)).count_ones();
+                kids[n] = (near[c], node.child_base + rank, hit[c]);
+                n += 1;
+            }
+        });
+        // Insertion sort, farthest first (n ≤ 8).
+        for i in 1..n {
+            let x = kids[i];
+            let mut j = i;
+            while j > 0 && kids[j - 1].0 < x.0 {
+                kids[j] = kids[j - 1];
+                j -= 1;
+            }
+            kids[j] = x;
+        }
+        for &(dist, node, rays) in &kids[..n] {
+            stack.push(Entry { node, rays, dist });
+        }
+    }
+    best
+}
+
+/// Calls `f` with the index of each set bit of `bits`, lowest first.
+#[inline(always)]
+pub(crate) fn for_each_bit(bits: u8, mut f: impl FnMut(usize)) {
+    let mut b = bits;
+    while b != 0 {
+        f(b.trailing_zeros() as usize);
+        b &= b - 1;
+    }
+}

@@ -1,0 +1,222 @@
+//! Packet traversal: up to 8 coherent rays (a pixel's samples, neighbouring
+//! pixels, shadow rays toward one light) walk the 8-wide tree together.
+//!
+//! - `prep.rs`: the packet's rays prepared once, per ray and per axis.
+//! - `closest.rs`, `occluded.rs`: the two walks, generic over the kernel.
+//! - `portable.rs`, `simd_x86.rs`: the packet box tests — a whole-packet
+//!   interval test of the 8 children, then each surviving child against
+//!   the rays in the lanes.
+//!
+//! ## Same answers as single rays
+//! Each ray's answer (closest hit `t`, triangle and barycentrics; shadow
+//! decision) is bit for bit the one [`Bvh::closest_hit`] / [`Bvh::occluded`]
+//! give, for both kernels:
+//! - triangles are tested with the same kernel call on the ray's own
+//!   [`RayPrep`](crate::watertight::RayPrep) (same origin, same watertight
+//!   steps, same limits);
+//! - a ray's lane box test repeats its single-ray test's operations in the
+//!   same order, so it accepts exactly the same children;
+//! - the interval test only skips children that no ray's lane test would
+//!   accept: it computes a lower bound of every ray's near distance
+//!   `q·s + (p·(1/d) + lo)` from the smallest `1/d` (or, for `p < 0`, the
+//!   largest) and the smallest `lo`, and an upper bound of every far
+//!   distance likewise, with the same operations. Each operation rounds
+//!   monotonically (`q ≥ 0`), so the bounds hold after rounding; packets
+//!   whose terms could produce NaN are not formed (`prep.rs`);
+//! - the closest hit is the smallest `t`, then the lowest triangle slot
+//!   (`traverse::nearer`), which does not depend on the visiting order.
+//!
+//! Groups of rays that are not coherent (direction signs differ) are
+//! traced one by one (the interleaved pairs of [`Bvh::closest_hits`]).
+use std::cell::RefCell;
+use std::mem::MaybeUninit;
+
+use crate::build::Kernel as Choice;
+use crate::node::Node;
+use crate::traverse::{self, Kernel, Portable, Stack};
+use crate::watertight::{LaneHit, RayPrep};
+use crate::{Bvh, Hit, Ray};
+
+mod closest;
+mod occluded;
+mod portable;
+mod prep;
+#[cfg(target_arch = "x86_64")]
+mod simd_x86;
+#[cfg(test)]
+mod tests;
+
+pub(crate) use prep::{Lanes8, NoPacket, PacketPrep, WIDTH, spacing_allows_packets};
+
+/// A packet stack entry: a node, the rays (bit r) that entered it, and
+/// the smallest of their entry distances.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Entry {
+    pub node: u32,
+    pub rays: u8,
+    pub dist: f32,
+}
+
+/// The packet box tests (see the module doc).
+pub(crate) trait PacketKernel: Kernel {
+    /// Children (bit c) that some ray may meet within `t_max_ub`.
+    fn cull(self, node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8;
+    /// Per child in `children`: the rays of `rays` that meet it within
+    /// their own `t_max`, and the smallest entry distance among those.
+    fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]);
+}
+
+impl PacketKernel for Portable {
+    #[inline(always)]
+    fn cull(self, node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
+        portable::cull(node, p, t_max_ub)
+    }
+    #[inline(always)]
+    fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
+        portable::lanes(node, p, children, rays, t_max)
+    }
+}
+
+/// Packet stack entries kept on the call stack; deeper trees use a
+/// per-thread buffer.
+const INLINE_ENTRIES: usize = 136;
+
+thread_local! {
+    static DEEP_ENTRIES: RefCell<Vec<MaybeUninit<Entry>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Packet stack entries a walk may need: at most 7 waiting siblings per
+/// level above, and all 8 children of the node just visited.
+fn entries_need(stack_need: usize) -> usize {
+    stack_need + 8
+}
+
+impl Bvh {
+    /// [`Bvh::closest_hit`] of every ray in `rays` into `out` (same
+    /// length): the same answers, bit for bit, faster when neighbouring
+    /// rays in the slice are coherent (groups of 8 consecutive rays are
+    /// traced as one packet; a group whose directions point into
+    /// different octants is traced ray by ray).
+    pub fn closest_hits_coherent(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
+        assert_eq!(rays.len(), out.len(), "one answer per ray");
+        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 || !self.packets_ok {
+            return self.closest_hits(rays, t_max, out);
+        }
+        self.with_packet_stacks(|stack, single| {
+            for (group, found) in rays.chunks(WIDTH).zip(out.chunks_mut(WIDTH)) {
+                let p = match PacketPrep::new(group, self.corners) {
+                    Ok(p) => p,
+                    Err(NoPacket::Empty) => {
+                        found.fill(None);
+                        continue;
+                    }
+                    Err(NoPacket::Incoherent) => {
+                        for (ray, f) in group.iter().zip(found.iter_mut()) {
+                            *f = self.single_closest(ray, t_max, single);
+                        }
+                        continue;
+                    }
+                };
+                let tree = self.tree();
+                let mut s = Stack::new(&mut *stack);
+                let mut single = Stack::new(&mut *single);
+                let all: [Option<(usize, LaneHit)>; WIDTH] = match self.kernel {
+                    Choice::Portable => closest::closest_packet(Portable, tree, &p, t_max, &mut s, &mut single),
+                    #[cfg(target_arch = "x86_64")]
+                    Choice::Avx2(k) => k.closest_packet(tree, &p, t_max, &mut s, &mut single),
+                };
+                for (slot, hit) in found.iter_mut().zip(all) {
+                    *slot = self.hit_of(hit);
+                }
+            }
+        });
+    }
+
+    /// [`Bvh::occluded`] of every ray in `rays` with its own limit
+    /// `t_max[i]` into `out` (all three the same length): the same
+    /// answers, faster for coherent neighbours (shadow rays toward one
+    /// light), as [`Bvh::closest_hits_coherent`].
+    pub fn occluded_coherent(&self, rays: &[Ray], t_max: &[f32], out: &mut [bool]) {
+        assert!(rays.len() == out.len() && rays.len() == t_max.len(), "one limit and one answer per ray");
+        if self.nodes.is_empty() || !self.packets_ok {
+            for ((r, &t), o) in rays.iter().zip(t_max).zip(out.iter_mut()) {
+                *o = self.occluded(r, t);
+            }
+            return;
+        }
+        self.with_packet_stacks(|stack, single| {
+            for ((group, limits), found) in rays.chunks(WIDTH).zip(t_max.chunks(WIDTH)).zip(out.chunks_mut(WIDTH)) {
+                let p = match PacketPrep::new(group, self.corners) {
+                    Ok(p) => p,
+                    Err(NoPacket::Empty) => {
+                        found.fill(false);
+                        continue;
+                    }
+                    Err(NoPacket::Incoherent) => {
+                        for ((r, &t), o) in group.iter().zip(limits).zip(found.iter_mut()) {
+                            *o = self.single_occluded(r, t, single);
+                        }
+                        continue;
+                    }
+                };
+                // Missing lanes get a limit that blocks nothing.
+                let lim: [f32; WIDTH] = std::array::from_fn(|i| limits.get(i).copied().unwrap_or(0.0));
+                let tree = self.tree();
+                let mut s = Stack::new(&mut *stack);
+                let mut single = Stack::new(&mut *single);
+                let blocked = match self.kernel {
+                    Choice::Portable => occluded::occluded_packet(Portable, tree, &p, &lim, &mut s, &mut single),
+                    #[cfg(target_arch = "x86_64")]
+                    Choice::Avx2(k) => k.occluded_packet(tree, &p, &lim, &mut s, &mut single),
+                };
+                for (i, o) in found.iter_mut().enumerate() {
+                    *o = blocked & (1 << i) != 0;
+                }
+            }
+        });
+    }
+
+    /// [`Bvh::closest_hit`] on the given stack storage.
+    fn single_closest(&self, ray: &Ray, t_max: f32, buf: &mut [MaybeUninit<u64>]) -> Option<Hit> {
+        let r = RayPrep::new(ray.origin, ray.direction, self.corners)?;
+        let (tree, mut stack) = (self.tree(), Stack::new(buf));
+        self.hit_of(match self.kernel {
+            Choice::Portable => traverse::closest_near_first(Portable, tree, &r, t_max, &mut stack),
+            #[cfg(target_arch = "x86_64")]
+            Choice::Avx2(k) => k.closest(tree, &r, t_max, &mut stack),
+        })
+    }
+
+    /// [`Bvh::occluded`] on the given stack storage.
+    fn single_occluded(&self, ray: &Ray, t_max: f32, buf: &mut [MaybeUninit<u64>]) -> bool {
+        if t_max.is_nan() || t_max <= 0.0 {
+            return false;
+        }
+        let Some(r) = RayPrep::new(ray.origin, ray.direction, self.corners) else {
+            return false;
+        };
+        let (tree, mut stack) = (self.tree(), Stack::new(buf));
+        match self.kernel {
+            Choice::Portable => traverse::occluded(Portable, tree, &r, t_max, &mut stack),
+            #[cfg(target_arch = "x86_64")]
+            Choice::Avx2(k) => k.occluded(tree, &r, t_max, &mut stack),
+        }
+    }
+
+    /// Runs `f` with a packet stack and a single-ray stack deep enough for
+    /// this tree (on the call stack, or per-thread buffers for deep trees).
+    fn with_packet_stacks<R>(&self, f: impl FnOnce(&mut [MaybeUninit<Entry>], &mut [MaybeUninit<u64>]) -> R) -> R {
+        let need = entries_need(self.stack_need);
+        if need <= INLINE_ENTRIES && self.inline_stack_suffices() {
+            let mut a = [const { MaybeUninit::uninit() }; INLINE_ENTRIES];
+            self.with_stack_buf(|b| f(&mut a, b))
+        } else {
+            DEEP_ENTRIES.with_borrow_mut(|a| {
+                if a.len() < need {
+                    a.resize(need, MaybeUninit::uninit());
+                }
+                self.with_stack_buf(|b| f(&mut a[..need], b))
+            })
+        }
+    }
+}

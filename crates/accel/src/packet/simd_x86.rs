@@ -1,0 +1,173 @@
+//! The packet box tests with AVX2 and FMA, with the roundings of the
+//! single-ray AVX2 test (`simd_x86::node_avx2`: `s = e·(1/d)`, then
+//! `fma(p, 1/d, c)`, then `fma(q, s, ·)`), so a ray's lane gives the
+//! answer its single-ray test gives. The interval test has the 8 children
+//! in the lanes, the per-ray test the 8 rays.
+use std::arch::x86_64::*;
+
+use super::prep::{Lanes8, PacketPrep};
+use super::{Entry, PacketKernel, closest, occluded};
+use crate::node::{Node, T_SLACK};
+use crate::simd_x86::Avx2;
+use crate::traverse::{Stack, Tree};
+use crate::watertight::LaneHit;
+
+impl PacketKernel for Avx2 {
+    #[inline(always)]
+    fn cull(self, node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { cull_avx2(node, p, t_max_ub) }
+    }
+    #[inline(always)]
+    fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { lanes_avx2(node, p, children, rays, t_max) }
+    }
+}
+
+impl Avx2 {
+    /// Packet closest hits through the AVX2 kernels.
+    pub(crate) fn closest_packet(
+        self,
+        tree: Tree,
+        p: &PacketPrep,
+        t_max: f32,
+        stack: &mut Stack<Entry>,
+        single: &mut Stack,
+    ) -> [Option<(usize, LaneHit)>; 8] {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { closest_tf(self, tree, p, t_max, stack, single) }
+    }
+
+    /// Packet occlusion through the AVX2 kernels.
+    pub(crate) fn occluded_packet(
+        self,
+        tree: Tree,
+        p: &PacketPrep,
+        t_max: &[f32; 8],
+        stack: &mut Stack<Entry>,
+        single: &mut Stack,
+    ) -> u8 {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { occluded_tf(self, tree, p, t_max, stack, single) }
+    }
+}
+
+#[target_feature(enable = "avx2,fma")]
+fn closest_tf(
+    k: Avx2,
+    tree: Tree,
+    p: &PacketPrep,
+    t_max: f32,
+    stack: &mut Stack<Entry>,
+    single: &mut Stack,
+) -> [Option<(usize, LaneHit)>; 8] {
+    closest::closest_packet(k, tree, p, t_max, stack, single)
+}
+
+#[target_feature(enable = "avx2,fma")]
+fn occluded_tf(
+    k: Avx2,
+    tree: Tree,
+    p: &PacketPrep,
+    t_max: &[f32; 8],
+    stack: &mut Stack<Entry>,
+    single: &mut Stack,
+) -> u8 {
+    occluded::occluded_packet(k, tree, p, t_max, stack, single)
+}
+
+/// The children's quantized planes `q` as 8 floats.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA; so for every `unsafe fn` below.
+#[inline(always)]
+unsafe fn planes(q: &[u8; 8]) -> __m256 {
+    // SAFETY: AVX2 per this function's contract; the load reads the 8
+    // bytes of `q`.
+    unsafe { _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(q.as_ptr() as *const __m128i))) }
+}
+
+/// `portable::cull` with FMA roundings: children in lanes.
+#[inline(always)]
+unsafe fn cull_avx2(n: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
+    // SAFETY: AVX2/FMA per the contract of `planes`; the only memory
+    // read through pointers is the 8 bytes of `meta` and of each `q` row.
+    unsafe {
+        let e = n.spacing();
+        let mut t0 = _mm256_setzero_ps();
+        let mut t1 = _mm256_set1_ps(t_max_ub);
+        for a in 0..3 {
+            let (imin, imax) = (p.inv_min[a], p.inv_max[a]);
+            let sn = _mm256_set1_ps(e[a] * imin);
+            let sf = _mm256_set1_ps(e[a] * imax);
+            let pa = n.p[a];
+            let (pn, pf) = if pa >= 0.0 { (imin, imax) } else { (imax, imin) };
+            // Scalar FMAs: the same single rounding as the lane test.
+            let lo = _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(pa), _mm_set_ss(pn), _mm_set_ss(p.lo_min[a])));
+            let hi = _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(pa), _mm_set_ss(pf), _mm_set_ss(p.hi_max[a])));
+            let tn = _mm256_fmadd_ps(planes(&n.q[p.near[a] as usize]), sn, _mm256_set1_ps(lo));
+            let tf = _mm256_fmadd_ps(planes(&n.q[p.far[a] as usize]), sf, _mm256_set1_ps(hi));
+            t0 = _mm256_max_ps(tn, t0);
+            t1 = _mm256_min_ps(tf, t1);
+        }
+        let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(t0, _mm256_mul_ps(t1, _mm256_set1_ps(1.0 + T_SLACK)));
+        let full = _mm256_cvtepu8_epi32(_mm_loadl_epi64(n.meta.as_ptr() as *const __m128i));
+        let present = _mm256_cmpgt_epi32(full, _mm256_setzero_si256());
+        (_mm256_movemask_ps(_mm256_and_ps(hit, _mm256_castsi256_ps(present))) as u32) as u8
+    }
+}
+
+/// `portable::lanes` with FMA roundings: rays in lanes.
+#[inline(always)]
+unsafe fn lanes_avx2(n: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
+    // SAFETY: AVX2/FMA per the contract of `planes`; the aligned loads
+    // read `Lanes8` values (`align(32)`), the stores write local arrays
+    // of 8 floats.
+    unsafe {
+        let e = n.spacing();
+        let mut s = [_mm256_setzero_ps(); 3];
+        let mut lo = [_mm256_setzero_ps(); 3];
+        let mut hi = [_mm256_setzero_ps(); 3];
+        for a in 0..3 {
+            let inv = _mm256_load_ps(p.inv[a].0.as_ptr());
+            s[a] = _mm256_mul_ps(_mm256_set1_ps(e[a]), inv);
+            let pa = _mm256_set1_ps(n.p[a]);
+            lo[a] = _mm256_fmadd_ps(pa, inv, _mm256_load_ps(p.lo[a].0.as_ptr()));
+            hi[a] = _mm256_fmadd_ps(pa, inv, _mm256_load_ps(p.hi[a].0.as_ptr()));
+        }
+        let tm = _mm256_load_ps(t_max.0.as_ptr());
+        // Lane r set where bit r of `rays` is.
+        let bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+        let in_rays =
+            _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(rays as i32), bit), bit));
+        let grow = _mm256_set1_ps(1.0 + T_SLACK);
+        let mut hit = [0u8; 8];
+        let mut near = [f32::INFINITY; 8];
+        let mut kids = children;
+        while kids != 0 {
+            let c = kids.trailing_zeros() as usize;
+            kids &= kids - 1;
+            let mut t0 = _mm256_setzero_ps();
+            let mut t1 = tm;
+            for a in 0..3 {
+                let qn = _mm256_set1_ps(n.q[p.near[a] as usize][c] as f32);
+                let qf = _mm256_set1_ps(n.q[p.far[a] as usize][c] as f32);
+                t0 = _mm256_max_ps(_mm256_fmadd_ps(qn, s[a], lo[a]), t0);
+                t1 = _mm256_min_ps(_mm256_fmadd_ps(qf, s[a], hi[a]), t1);
+            }
+            let ok = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, _mm256_mul_ps(t1, grow)), in_rays);
+            let m = (_mm256_movemask_ps(ok) as u32) as u8;
+            if m != 0 {
+                hit[c] = m;
+                // The smallest entry distance over the rays that hit.
+                let d = _mm256_blendv_ps(_mm256_set1_ps(f32::INFINITY), t0, ok);
+                let d = _mm_min_ps(_mm256_castps256_ps128(d), _mm256_extractf128_ps::<1>(d));
+                let d = _mm_min_ps(d, _mm_movehl_ps(d, d));
+                let d = _mm_min_ss(d, _mm_shuffle_ps::<0b01>(d, d));
+                near[c] = _mm_cvtss_f32(d);
+            }
+        }
+        (hit, near)
+    }
+}

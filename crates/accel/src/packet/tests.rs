@@ -1,0 +1,248 @@
+//! Packet answers against single-ray answers, ray by ray, for both
+//! kernels: random and adversarial rays (aimed at shared vertices and
+//! edges, grazing planes, identical rays, lanes masked off, short
+//! packets, incoherent groups), closest hits and shadow rays.
+use glam::Vec3;
+
+use super::PacketKernel;
+use super::prep::{Lanes8, PacketPrep, WIDTH};
+use crate::brute_force_tests::{random_ray, scene, t_of};
+use crate::node::tests::random_node;
+use crate::traverse::{Kernel, Portable};
+use crate::{Bvh, Hit, Ray};
+
+fn key(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
+    h.map(|h| (h.triangle, h.t.to_bits(), h.u.to_bits(), h.v.to_bits()))
+}
+
+/// A flat grid of unit squares at z = 0 (two triangles each, shared
+/// vertices exact): rays aimed at its vertices meet six triangles at the
+/// same `t`.
+fn grid(n: i32) -> Vec<[Vec3; 3]> {
+    let mut tris = Vec::new();
+    for i in -n..n {
+        for j in -n..n {
+            let p = |a: i32, b: i32| Vec3::new(a as f32, b as f32, 0.0);
+            tris.push([p(i, j), p(i + 1, j), p(i + 1, j + 1)]);
+            tris.push([p(i, j), p(i + 1, j + 1), p(i, j + 1)]);
+        }
+    }
+    tris
+}
+
+fn v3(rng: &mut fastrand::Rng, s: f32) -> Vec3 {
+    Vec3::new(rng.f32() - 0.5, rng.f32() - 0.5, rng.f32() - 0.5) * s
+}
+
+/// Groups of up to 8 rays of many kinds; each comes with a `t_max`.
+fn packets(rng: &mut fastrand::Rng, count: usize) -> Vec<(Vec<Ray>, f32)> {
+    let mut out = Vec::new();
+    for _ in 0..count {
+        let len = if rng.u32(0..6) == 0 { rng.usize(1..=WIDTH) } else { WIDTH };
+        let t_max = match rng.u32(0..4) {
+            0 => rng.f32() * 40.0,
+            _ => f32::INFINITY,
+        };
+        let origin = v3(rng, 30.0) + Vec3::Z * 12.0;
+        let rays: Vec<Ray> = match rng.u32(0..7) {
+            // A camera tile: one origin, directions a few pixels apart.
+            0 => {
+                let aim = v3(rng, 10.0);
+                let spread = 10f32.powi(rng.i32(-4..0));
+                (0..len).map(|_| Ray { origin, direction: (aim - origin).normalize() + v3(rng, spread) }).collect()
+            }
+            // Aimed exactly at grid vertices and edge midpoints.
+            1 => (0..len)
+                .map(|_| {
+                    let (a, b) = (rng.i32(-6..6) as f32, rng.i32(-6..6) as f32);
+                    let target = match rng.u32(0..3) {
+                        0 => Vec3::new(a, b, 0.0),
+                        1 => Vec3::new(a + 0.5, b, 0.0),
+                        _ => Vec3::new(a + 0.5, b + 0.5, 0.0),
+                    };
+                    let o = if rng.bool() { origin } else { target + Vec3::new(0.0, 0.0, 5.0) + v3(rng, 0.001) };
+                    Ray { origin: o, direction: target - o }
+                })
+                .collect(),
+            // Grazing: in the plane of the grid or of the z quads.
+            2 => {
+                let z = [0.0, -2.5, 0.25 * rng.i32(0..20) as f32 - 2.5][rng.usize(0..3)];
+                let o = Vec3::new(-20.0, rng.f32() * 4.0 - 2.0, z);
+                (0..len)
+                    .map(|_| Ray {
+                        origin: o + Vec3::Y * rng.f32() * 0.01,
+                        direction: Vec3::new(1.0, rng.f32() * 0.1, 0.0),
+                    })
+                    .collect()
+            }
+            // Eight identical rays.
+            3 => vec![Ray { origin, direction: v3(rng, 1.0) }; len],
+            // Lanes masked off: zero and non-finite rays among valid ones.
+            4 => (0..len)
+                .map(|i| match i % 3 {
+                    0 => Ray { origin, direction: Vec3::ZERO },
+                    1 if rng.bool() => Ray { origin: Vec3::new(f32::NAN, 0.0, 0.0), direction: Vec3::X },
+                    _ => Ray { origin, direction: (v3(rng, 6.0) - origin) },
+                })
+                .collect(),
+            // Shadow-like: many origins toward one point.
+            5 => {
+                let light = v3(rng, 20.0) + Vec3::Z * 20.0;
+                (0..len)
+                    .map(|_| {
+                        let o = v3(rng, 8.0);
+                        Ray { origin: o, direction: light - o }
+                    })
+                    .collect()
+            }
+            // Incoherent: random rays of any kind.
+            _ => (0..len).map(|_| random_ray(rng).0).collect(),
+        };
+        out.push((rays, t_max));
+    }
+    out
+}
+
+fn check_closest(bvh: &Bvh, groups: &[(Vec<Ray>, f32)]) -> usize {
+    let mut hits = 0;
+    for (rays, t_max) in groups {
+        let mut got = vec![None; rays.len()];
+        bvh.closest_hits_coherent(rays, *t_max, &mut got);
+        for (ray, g) in rays.iter().zip(&got) {
+            let want = bvh.closest_hit(ray, *t_max);
+            assert_eq!(key(*g), key(want), "{ray:?} t_max {t_max}");
+            hits += want.is_some() as usize;
+        }
+    }
+    hits
+}
+
+fn check_occluded(bvh: &Bvh, groups: &[(Vec<Ray>, f32)], rng: &mut fastrand::Rng) -> usize {
+    let mut blocked = 0;
+    for (rays, _) in groups {
+        let limits: Vec<f32> = rays
+            .iter()
+            .map(|_| match rng.u32(0..6) {
+                0 => f32::INFINITY,
+                1 => 0.0,
+                2 => f32::NAN,
+                _ => rng.f32() * 2.0,
+            })
+            .collect();
+        let mut got = vec![false; rays.len()];
+        bvh.occluded_coherent(rays, &limits, &mut got);
+        for ((ray, &t), &g) in rays.iter().zip(&limits).zip(&got) {
+            let want = bvh.occluded(ray, t);
+            assert_eq!(g, want, "{ray:?} t_max {t}");
+            blocked += want as usize;
+        }
+    }
+    blocked
+}
+
+/// Both kernels (AVX2 where the CPU has it), and the deep-stack path.
+#[test]
+fn packets_equal_single_rays() {
+    let mut rng = fastrand::Rng::with_seed(31);
+    let mut tris = scene(&mut rng, 3_000);
+    tris.extend(grid(8));
+    let groups = packets(&mut rng, 1_500);
+    let mut bvh = Bvh::build(&tris);
+    assert!(bvh.packets_ok);
+    let formed = groups.iter().filter(|(rays, _)| PacketPrep::new(rays, bvh.corners).is_ok()).count();
+    assert!(formed > groups.len() / 2, "only {formed} of {} groups form packets", groups.len());
+    for pass in 0..3 {
+        if pass == 1 {
+            bvh.force_portable_kernel();
+        }
+        if pass == 2 {
+            let depth = bvh.stats().max_depth;
+            bvh.force_deep_stack(crate::traverse::stack_need(depth));
+        }
+        let hits = check_closest(&bvh, &groups);
+        assert!(hits > 3_000, "pass {pass}: only {hits} hits, test too weak");
+        let blocked = check_occluded(&bvh, &groups, &mut rng);
+        assert!(blocked > 1_000, "pass {pass}: only {blocked} blocked, test too weak");
+    }
+}
+
+/// Rays at shared grid vertices do meet several triangles at exactly the
+/// same `t`: the tie rule, not the visiting order, picks the triangle.
+#[test]
+fn vertex_ties_are_exercised() {
+    let tris = grid(4);
+    let bvh = Bvh::build(&tris);
+    let mut ties = 0;
+    for a in -3..3 {
+        for b in -3..3 {
+            let target = Vec3::new(a as f32, b as f32, 0.0);
+            let ray = Ray { origin: target + Vec3::Z * 3.0, direction: -Vec3::Z };
+            let h = bvh.closest_hit(&ray, f32::INFINITY).expect("vertex hit");
+            let same_t = (0..tris.len() as u32).filter(|&i| t_of(&tris, i, &ray) == Some(h.t)).count();
+            ties += (same_t > 1) as usize;
+        }
+    }
+    assert!(ties > 10, "{ties}");
+}
+
+/// The per-ray lane test accepts exactly the children the single-ray box
+/// test accepts, with the same entry distance; the interval test keeps
+/// every one of them.
+fn check_lanes<K: PacketKernel>(k: K) {
+    let mut rng = fastrand::Rng::with_seed(41);
+    let mut accepted = 0;
+    for _ in 0..20_000 {
+        let n = random_node(&mut rng);
+        let p0 = Vec3::from(n.p);
+        let corners = (p0, p0 + Vec3::from(n.spacing()) * 255.0);
+        let origin = p0 + v3(&mut rng, 4.0) * Vec3::from(n.spacing()) * 255.0;
+        let aim = p0 + Vec3::new(rng.f32(), rng.f32(), rng.f32()) * Vec3::from(n.spacing()) * 255.0;
+        let spread = 10f32.powi(rng.i32(-3..1));
+        let rays: Vec<Ray> = (0..WIDTH)
+            .map(|_| {
+                let o = if rng.bool() { origin } else { origin + v3(&mut rng, spread) };
+                Ray { origin: o, direction: (aim - o) + v3(&mut rng, spread) * (aim - o).length() }
+            })
+            .collect();
+        let Ok(p) = PacketPrep::new(&rays, corners) else { continue };
+        let t_max = Lanes8(std::array::from_fn(|_| if rng.bool() { f32::INFINITY } else { rng.f32() * 3.0 }));
+        let ub = t_max.0.iter().copied().fold(0.0, f32::max);
+        let culled = k.cull(&n, &p, ub);
+        let all: u8 = (0..8).filter(|&c| n.meta[c] != 0).map(|c| 1u8 << c).sum();
+        let (hit, near) = k.lanes(&n, &p, all, p.valid, &t_max);
+        for c in 0..8 {
+            if n.meta[c] == 0 {
+                continue;
+            }
+            let mut want_near = f32::INFINITY;
+            for r in 0..WIDTH {
+                if p.valid & (1 << r) == 0 {
+                    continue;
+                }
+                let (bits, d) = k.node(&n, &p.rays[r], t_max.0[r]);
+                let single = bits & n.child_bits(c) != 0;
+                assert_eq!(hit[c] & (1 << r) != 0, single, "child {c} ray {r}: {n:?}");
+                if single {
+                    want_near = want_near.min(d[c]);
+                    accepted += 1;
+                    assert_ne!(culled & (1 << c), 0, "interval test dropped child {c} that ray {r} meets: {n:?}");
+                }
+            }
+            assert_eq!(near[c].to_bits(), want_near.to_bits());
+        }
+    }
+    assert!(accepted > 10_000, "{accepted}");
+}
+
+#[test]
+fn portable_lane_and_interval_tests_agree_with_single_rays() {
+    check_lanes(Portable);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx2_lane_and_interval_tests_agree_with_single_rays() {
+    if let Some(k) = crate::simd_x86::Avx2::detect() {
+        check_lanes(k);
+    }
+}
