@@ -28,7 +28,9 @@ What makes the two images comparable pixel by pixel:
     and a proper rotation (two axes flipped). fov_axis="y" with
     fov = degrees(yfov), the film 16:9 like the glTF aspectRatio.
   * One sample per pixel at its center: `stratified` sampler, sample_count
-    1, jitter false; box reconstruction filter (radius 0.5) so that sample
+    1, jitter false (the XML parameters `spp` and `jitter`, which
+    mitsuba_render.py sets for N > 1 samples: stratified and jittered, as
+    strahl's are); box reconstruction filter (radius 0.5) so that sample
     goes to exactly one pixel. strahl's --spp 1 traces the pixel center too.
   * Light: Mitsuba's `point` emitter of intensity I (W/sr) gives radiance
     f * I * cos / d^2 with the BSDF value f. strahl's light has diffuse = I
@@ -269,6 +271,8 @@ def write_mitsuba_xml(path, to_world, yfov_deg, light):
     xml = f"""<?xml version="1.0" encoding="utf-8"?>
 <!-- Written by strahl's bench/make_scene.py: the same scene as dragon.glb. -->
 <scene version="3.0.0">
+    <default name="spp" value="1"/>
+    <default name="jitter" value="false"/>
     <integrator type="direct">
         <integer name="emitter_samples" value="1"/>
         <integer name="bsdf_samples" value="0"/>
@@ -282,8 +286,8 @@ def write_mitsuba_xml(path, to_world, yfov_deg, light):
             <matrix value="{mat}"/>
         </transform>
         <sampler type="stratified">
-            <integer name="sample_count" value="1"/>
-            <boolean name="jitter" value="false"/>
+            <integer name="sample_count" value="$spp"/>
+            <boolean name="jitter" value="$jitter"/>
         </sampler>
         <film type="hdrfilm">
             <integer name="width" value="{WIDTH}"/>

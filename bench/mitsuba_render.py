@@ -2,7 +2,12 @@
 """One whole Mitsuba 3 render, as the benchmark times it: import, load the
 XML scene, render (its JIT compilation included), write the EXR.
 
-    python3 bench/mitsuba_render.py SCENE.xml OUT.exr --threads T [--variant llvm_ad_rgb]
+    python3 bench/mitsuba_render.py SCENE.xml OUT.exr --threads T [--spp N] [--variant llvm_ad_rgb]
+
+Samples: N = 1 is the pixel center (stratified, jitter off); N > 1 is the
+stratified sampler jittered (the XML's `spp` and `jitter` parameters), as
+strahl samples a pixel. The render time is Mitsuba's own timing of
+`mi.render` (with its JIT compilation and a final sync).
 
 Thread count: Dr.Jit's thread pool (nanothread), which Mitsuba's LLVM
 variants and its scene loading use, is set with drjit.set_thread_count(T)
@@ -27,6 +32,7 @@ def main():
     ap.add_argument("output")
     ap.add_argument("--threads", type=int, default=0, help="Dr.Jit threads (0: all cores)")
     ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--spp", type=int, default=1, help="samples per pixel (default 1)")
     args = ap.parse_args()
 
     import drjit as dr
@@ -36,10 +42,10 @@ def main():
     mi.set_variant(args.variant)
     t1 = time.perf_counter()
 
-    scene = mi.load_file(args.scene)
+    scene = mi.load_file(args.scene, spp=str(args.spp), jitter="true" if args.spp > 1 else "false")
     t2 = time.perf_counter()
 
-    image = mi.render(scene, spp=1)
+    image = mi.render(scene, spp=args.spp)
     dr.eval(image)
     dr.sync_thread()
     t3 = time.perf_counter()

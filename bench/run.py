@@ -3,7 +3,7 @@
 each, run alternately A B A B ... in one run (issue 7).
 
     cargo build --release            # run.py builds nothing
-    python3 bench/run.py [--runs 5] [--threads 1,2] [--strahl target/release/strahl]
+    python3 bench/run.py [--runs 5] [--spp 1,16] [--threads 1,2] [--strahl target/release/strahl]
 
 Steps:
   1. checks what is needed and says what is missing (installs nothing);
@@ -11,16 +11,23 @@ Steps:
      is older than make_scene.py);
   3. one untimed warm-up run of each (file cache; Dr.Jit's on-disk kernel
      cache ~/.drjit, which any Mitsuba user also has warm after one render);
-  4. for each thread count T, N times: strahl render ... --threads T, then
-     python3 bench/mitsuba_render.py ... --threads T; the wall time of each
+  4. for each sample count S (1: the pixel center; 16: stratified and
+     jittered in both) and thread count T, N times: strahl render ...
+     --spp S --threads T, then python3 bench/mitsuba_render.py ... --spp S
+     --threads T; the wall time of each
      whole process (start to exit), its CPU time and peak RSS (on a shared
      machine, --wait-idle S waits up to S s before each pair for idle CPUs);
-  5. prints medians, min/max, the ratio strahl/Mitsuba of the medians, and
-     the stage breakdown from strahl's summary line and Mitsuba's;
+  5. prints medians, min/max, the ratio strahl/Mitsuba of the medians, the
+     stage breakdown from strahl's summary line and Mitsuba's, and each
+     program's render-stage rays per second (the rays strahl traced, camera
+     + shadow, over each program's own render time: Mitsuba's direct
+     integrator traces the same camera rays and one shadow ray per hit);
   6. unless --no-embree, runs embree_rays.py --shade for the ray-throughput
      ratio (and embree.exr, the contract's shading of Embree's hits);
-  7. compares strahl.exr with mitsuba.exr pixel by pixel (and both with
-     embree.exr where present).
+  7. compares strahl.exr with mitsuba.exr pixel by pixel for each S (at
+     16 spp the two sample patterns differ: edges and shadow borders differ
+     by noise; the median ratio on lit pixels shows the converged images
+     agree), and both with embree.exr at 1 spp.
 Results also go to target/bench/results.json.
 """
 import argparse
@@ -139,10 +146,12 @@ def fmt(s):
     return f"{s['median']:.3f} s (min {s['min']:.3f}, max {s['max']:.3f})"
 
 
-def compare_images(report):
+def compare_images(report, spp=1):
     import numpy as np
     import benchimg as bi
     files = {k: os.path.join(BENCH, f"{k}.exr") for k in ("strahl", "mitsuba", "embree")}
+    if spp != 1:
+        files = {k: os.path.join(BENCH, f"{k}_spp{spp}.exr") for k in ("strahl", "mitsuba")}
     imgs = {k: bi.read_exr(p) for k, p in files.items() if os.path.exists(p)}
     for k, (rgb, _) in imgs.items():
         bi.write_png(os.path.join(BENCH, f"{k}.png"), rgb)
@@ -153,7 +162,7 @@ def compare_images(report):
     else:
         covered = None
     border = bi.silhouette_border(covered) if covered is not None else None
-    print("\nimage comparison (a pixel is 'off' where a channel differs by > 1e-3 * (1 + |ref|)):")
+    print(f"\nimage comparison at {spp} spp (a pixel is 'off' where a channel differs by > 1e-3 * (1 + |ref|)):")
     pairs = [("strahl", "mitsuba"), ("strahl", "embree"), ("embree", "mitsuba")]
     out = {}
     for test, ref in pairs:
@@ -174,7 +183,7 @@ def compare_images(report):
         entry.update({"off_with_border": res_all["off"], "off_shadow_decisions": int(shadow.sum()),
                       "off_other": int((off & ~shadow).sum()), "median_ratio_lit": ratio,
                       "border_pixels_excluded": int(border.sum()) if border is not None else 0})
-        out[f"{test}_vs_{ref}"] = entry
+        out[f"{test}_vs_{ref}_spp{spp}"] = entry
         print(f"  {test} vs {ref}: RMSE {entry['rmse']:.3g}, max |err| {entry['max_abs']:.3g} "
               f"(mean of {ref} {entry['mean_ref']:.3g}), median ratio on lit pixels {ratio:.6f}")
         print(f"    off: {entry['off']} of {entry['pixels']} pixels ({100 * entry['off_fraction']:.3f} %) "
@@ -182,8 +191,8 @@ def compare_images(report):
               f"of these {entry['off_shadow_decisions']} are shadow decisions (lit in one, black in the other), "
               f"{entry['off_other']} other")
         diff = np.abs(a - b).max(-1)
-        bi.write_png(os.path.join(BENCH, f"diff_{test}_{ref}.png"), np.repeat((diff * 10)[..., None], 3, -1))
-    report["images"] = out
+        bi.write_png(os.path.join(BENCH, f"diff_{test}_{ref}_spp{spp}.png"), np.repeat((diff * 10)[..., None], 3, -1))
+    report.setdefault("images", {}).update(out)
 
 
 def main():
@@ -193,6 +202,7 @@ def main():
                     help="the strahl binary (default: %(default)s)")
     ap.add_argument("--runs", type=int, default=5, help="timed runs of each per thread count (default 5)")
     ap.add_argument("--threads", default="1,2", help="thread counts, comma-separated (default 1,2)")
+    ap.add_argument("--spp", default="1,16", help="samples per pixel, comma-separated (default 1,16)")
     ap.add_argument("--variant", default="llvm_ad_rgb", help="Mitsuba variant (default llvm_ad_rgb)")
     ap.add_argument("--dragon", default=os.path.join(REPO, "..", "shared", "assets", "large",
                                                      "stanford-dragon", "dragon_vrip.glb"))
@@ -206,6 +216,7 @@ def main():
     args = ap.parse_args()
     args.strahl = os.path.abspath(args.strahl)
     threads = [int(t) for t in args.threads.split(",") if t.strip()]
+    spps = [int(t) for t in args.spp.split(",") if t.strip()]
 
     missing = check(args)
     if missing:
@@ -216,16 +227,16 @@ def main():
 
     glb = os.path.join(BENCH, "dragon.glb")
     xml = os.path.join(BENCH, "dragon_mitsuba.xml")
-    s_out = os.path.join(BENCH, "strahl.exr")
-    m_out = os.path.join(BENCH, "mitsuba.exr")
+    def out(name, spp):
+        return os.path.join(BENCH, f"{name}.exr" if spp == 1 else f"{name}_spp{spp}.exr")
 
-    def strahl_cmd(t):
-        return [args.strahl, "render", glb, "-o", s_out, "--width", "1920", "--height", "1080",
-                "--spp", "1", "--threads", str(t)]
+    def strahl_cmd(t, spp):
+        return [args.strahl, "render", glb, "-o", out("strahl", spp), "--width", "1920", "--height", "1080",
+                "--spp", str(spp), "--threads", str(t)]
 
-    def mitsuba_cmd(t):
-        return [sys.executable, os.path.join(HERE, "mitsuba_render.py"), xml, m_out,
-                "--threads", str(t), "--variant", args.variant]
+    def mitsuba_cmd(t, spp):
+        return [sys.executable, os.path.join(HERE, "mitsuba_render.py"), xml, out("mitsuba", spp),
+                "--threads", str(t), "--spp", str(spp), "--variant", args.variant]
 
     ncpu = os.cpu_count()
     report = {"machine": {"cpus": ncpu, "load_before": os.getloadavg()}, "runs": args.runs, "threads": {}}
@@ -240,21 +251,22 @@ def main():
         return wall, cpu, rss, err
 
     print("warm-up (untimed) ...", flush=True)
-    one("strahl", strahl_cmd(max(threads)))
-    if not args.no_mitsuba:
-        one("mitsuba", mitsuba_cmd(max(threads)))
+    for spp in spps:
+        one("strahl", strahl_cmd(max(threads), spp))
+        if not args.no_mitsuba:
+            one("mitsuba", mitsuba_cmd(max(threads), spp))
 
-    for t in threads:
+    for spp, t in [(spp, t) for spp in spps for t in threads]:
         rows = {"strahl": [], "mitsuba": []}
         for k in range(args.runs):
             idle = wait_for_idle(args.wait_idle) if args.wait_idle > 0 else None
-            wall, cpu, rss, err = one("strahl", strahl_cmd(t))
+            wall, cpu, rss, err = one("strahl", strahl_cmd(t, spp))
             m = STRAHL_LINE.search(err)
             rows["strahl"].append({"wall": wall, "cpu": cpu, "rss_mib": rss,
                                    "stages": [float(x) for x in m.groups()] if m else None})
-            line = f"  T={t} run {k + 1}/{args.runs}: strahl {wall:.3f} s (CPU/wall {cpu / wall:.2f})"
+            line = f"  {spp} spp T={t} run {k + 1}/{args.runs}: strahl {wall:.3f} s (CPU/wall {cpu / wall:.2f})"
             if not args.no_mitsuba:
-                wall, cpu, rss, err = one("mitsuba", mitsuba_cmd(t))
+                wall, cpu, rss, err = one("mitsuba", mitsuba_cmd(t, spp))
                 m = MITSUBA_LINE.search(err)
                 rows["mitsuba"].append({"wall": wall, "cpu": cpu, "rss_mib": rss,
                                         "stages": [float(x) for x in m.groups()] if m else None})
@@ -263,7 +275,7 @@ def main():
             report["machine"].setdefault("load_during", []).append(load)
             idle_note = f", CPUs {100 * idle:.0f} % idle before" if idle is not None else ""
             print(f"{line}, load {load:.2f}{idle_note}", flush=True)
-        report["threads"][t] = rows
+        report["threads"][f"{spp} spp, T={t}"] = rows
 
     with open(os.path.join(BENCH, "scene.json")) as f:
         mtri = json.load(f)["triangles"] / 1e6
@@ -272,14 +284,17 @@ def main():
     if loads and max(loads) > ncpu:
         print(f"NOTE: the load average reached {max(loads):.2f} on {ncpu} CPUs during the runs: other work shared "
               f"the CPUs, so the times (above all those of T > 1; see CPU/wall) are noisy")
-    for t, rows in report["threads"].items():
+    for key, rows in report["threads"].items():
+        t = int(key.split("T=")[1])
         s = stats([r["wall"] for r in rows["strahl"]])
-        print(f"T={t}: strahl  {fmt(s)}, CPU/wall {statistics.median(r['cpu'] / r['wall'] for r in rows['strahl']):.2f}, "
+        rays = None
+        print(f"{key}: strahl  {fmt(s)}, CPU/wall {statistics.median(r['cpu'] / r['wall'] for r in rows['strahl']):.2f}, "
               f"peak RSS {max(r['rss_mib'] for r in rows['strahl']):.0f} MiB "
               f"({max(r['rss_mib'] for r in rows['strahl']) / mtri:.0f} MiB per million triangles)")
         st = [r["stages"] for r in rows["strahl"] if r["stages"]]
         if st:
             med = [statistics.median(x[i] for x in st) for i in range(5)]
+            rays = statistics.median(x[2] * x[3] * 1e6 for x in st)   # render s × Mrays/s
             print(f"       stages (medians): load {med[0]:.3f} s, BVH {med[1]:.3f} s, render {med[2]:.3f} s "
                   f"({med[3]:.1f} Mrays/s), write {med[4]:.3f} s; "
                   f"outside the stages (start, exit) {s['median'] - sum(med[i] for i in (0, 1, 2, 4)):.3f} s")
@@ -296,10 +311,16 @@ def main():
                 med = [statistics.median(x[i] for x in mt) for i in range(5)]
                 print(f"       stages (medians): import {med[0]:.3f} s, load {med[1]:.3f} s, render {med[2]:.3f} s, "
                       f"write {med[3]:.3f} s (write on {max(t, 2)} threads)")
+                if rays and st:
+                    s_rate = rays / statistics.median(x[2] for x in st) / 1e6
+                    m_rate = rays / med[2] / 1e6
+                    rows_summary.update({"strahl_mrays_s": s_rate, "mitsuba_mrays_s": m_rate})
+                    print(f"       render-stage rays ({rays / 1e6:.2f} M camera + shadow): strahl {s_rate:.2f} Mrays/s, "
+                          f"mitsuba {m_rate:.2f} Mrays/s, ratio {s_rate / m_rate:.2f} (goal >= 2 at 16 spp)")
             ratio = s["median"] / ms["median"]
             rows_summary.update({"mitsuba": ms, "ratio": ratio})
             print(f"       ratio strahl/mitsuba = {ratio:.3f} (goal <= 0.5: {'met' if ratio <= 0.5 else 'not met'})")
-        report.setdefault("summary", {})[t] = rows_summary
+        report.setdefault("summary", {})[key] = rows_summary
 
     if not args.no_embree:
         print("\nEmbree (embreex) on the same rays:", flush=True)
@@ -308,7 +329,7 @@ def main():
         with open(ej) as f:
             emb = json.load(f)
         report["embree"] = emb
-        st = [r["stages"] for r in report["threads"].get(1, {}).get("strahl", []) if r["stages"]]
+        st = [r["stages"] for r in report["threads"].get("1 spp, T=1", {}).get("strahl", []) if r["stages"]]
         if st:
             mr = statistics.median(x[3] for x in st)
             print(f"strahl render stage on 1 thread: {mr:.2f} Mrays/s (camera + shadow rays over the whole render "
@@ -321,7 +342,8 @@ def main():
             if alpha is not None:
                 print(f"coverage: strahl alpha > 0 in {int((alpha > 0).sum())} pixels, Embree hits {emb['hits']}")
 
-    compare_images(report)
+    for spp in spps:
+        compare_images(report, spp)
 
     report["machine"]["load_after"] = os.getloadavg()
     with open(os.path.join(BENCH, "results.json"), "w") as f:

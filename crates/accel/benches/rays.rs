@@ -6,7 +6,9 @@
 //! `../shared/assets/large/stanford-dragon/dragon_vrip.glb` (relative to
 //! the workspace) exists. Rays: a 1920×1080 pinhole camera, one primary
 //! ray per pixel, then one shadow ray toward a point light from each
-//! primary hit. Every number is the median of several runs.
+//! primary hit. Every number is the median of several runs. "strahl
+//! packets" is the Balanced tree queried through `closest_hits_coherent`
+//! and `occluded_coherent` (8 neighbouring rays per packet).
 //!
 //! Environment: `BENCH_RUNS` (default 5) runs per timing;
 //! `BENCH_DUMP=dir` writes each scene's rays to `dir` for
@@ -211,7 +213,14 @@ fn dump(dir: &Path, s: &Scene, primary: &[Ray], shadow: &[Ray]) {
 /// One implementation under test.
 enum Accel {
     Strahl(Bvh),
-    Obvhs { cw: obvhs::cwbvh::CwBvh, ordered: Vec<Triangle> },
+    /// The same BVH queried with the packet calls, 8 neighbouring rays
+    /// at a time (camera rays of one image row; shadow rays of
+    /// neighbouring hits toward the one light).
+    StrahlPackets(Bvh),
+    Obvhs {
+        cw: obvhs::cwbvh::CwBvh,
+        ordered: Vec<Triangle>,
+    },
 }
 
 fn oray(r: &Ray, t_max: f32) -> ORay {
@@ -221,7 +230,7 @@ fn oray(r: &Ray, t_max: f32) -> ORay {
 impl Accel {
     fn hit(&self, r: &Ray) -> bool {
         match self {
-            Accel::Strahl(b) => b.closest_hit(r, f32::INFINITY).is_some(),
+            Accel::Strahl(b) | Accel::StrahlPackets(b) => b.closest_hit(r, f32::INFINITY).is_some(),
             Accel::Obvhs { cw, ordered } => {
                 let mut hit = RayHit::none();
                 cw.ray_traverse(oray(r, f32::INFINITY), &mut hit, |ray, id| ordered[id].intersect(ray))
@@ -230,13 +239,29 @@ impl Accel {
     }
     fn blocked(&self, r: &Ray) -> bool {
         match self {
-            Accel::Strahl(b) => b.occluded(r, 1.0),
+            Accel::Strahl(b) | Accel::StrahlPackets(b) => b.occluded(r, 1.0),
             Accel::Obvhs { cw, ordered } => !cw.ray_traverse_miss(oray(r, 1.0), |ray, id| ordered[id].intersect(ray)),
+        }
+    }
+    /// Hits (or blocked shadow rays) among `rays`.
+    fn count(&self, rays: &[Ray], shadow: bool) -> usize {
+        match self {
+            Accel::StrahlPackets(b) if shadow => {
+                let mut out = vec![false; rays.len()];
+                b.occluded_coherent(rays, &vec![1.0; rays.len()], &mut out);
+                out.iter().filter(|&&x| x).count()
+            }
+            Accel::StrahlPackets(b) => {
+                let mut out = vec![None; rays.len()];
+                b.closest_hits_coherent(rays, f32::INFINITY, &mut out);
+                out.iter().filter(|h| h.is_some()).count()
+            }
+            _ => rays.iter().filter(|r| if shadow { self.blocked(r) } else { self.hit(r) }).count(),
         }
     }
     fn bytes(&self) -> usize {
         match self {
-            Accel::Strahl(b) => b.memory_bytes(),
+            Accel::Strahl(b) | Accel::StrahlPackets(b) => b.memory_bytes(),
             Accel::Obvhs { cw, ordered } => {
                 cw.nodes.len() * 80 + cw.primitive_indices.len() * 4 + ordered.len() * size_of::<Triangle>()
             }
@@ -282,6 +307,16 @@ fn bench_scene(s: &Scene, runs: usize) -> (Vec<Row>, [usize; 2]) {
             cpu: vec![],
         });
     }
+    // The packet queries on a Balanced tree (its build time is the row's above).
+    let build = rows[1].build;
+    let bvh = pools[1].install(|| Bvh::build(&s.triangles));
+    rows.push(Row {
+        what: "strahl packets".into(),
+        accel: Accel::StrahlPackets(bvh),
+        build,
+        wall: vec![],
+        cpu: vec![],
+    });
     let tris: Vec<Triangle> =
         s.triangles.iter().map(|t| Triangle { v0: t[0].into(), v1: t[1].into(), v2: t[2].into() }).collect();
     let build = pools.each_ref().map(|p| p.install(|| time(builds, || drop(obvhs_build(&tris)))));
@@ -303,7 +338,7 @@ fn bench_scene(s: &Scene, runs: usize) -> (Vec<Row>, [usize; 2]) {
     }
 
     // Where strahl and obvhs disagree on hit / miss (Möller–Trumbore leaks).
-    let (a, b) = (&rows[1].accel, &rows[3].accel);
+    let (a, b) = (&rows[1].accel, &rows.last().unwrap().accel);
     let (ours, theirs, differ) = pools[1].install(|| {
         primary
             .par_iter()
@@ -329,11 +364,7 @@ fn bench_scene(s: &Scene, runs: usize) -> (Vec<Row>, [usize; 2]) {
             for (k, rays) in [&primary, &shadow].into_iter().enumerate() {
                 for (t, p) in pools.iter().enumerate() {
                     let (w0, c0) = (Instant::now(), cpu_seconds());
-                    let n = p.install(|| {
-                        rays.par_chunks(1024)
-                            .map(|c| c.iter().filter(|r| if k == 0 { accel.hit(r) } else { accel.blocked(r) }).count())
-                            .sum::<usize>()
-                    });
+                    let n = p.install(|| rays.par_chunks(1024).map(|c| accel.count(c, k == 1)).sum::<usize>());
                     std::hint::black_box(n);
                     wall[k][t] = w0.elapsed().as_secs_f64();
                     if t == 0 {

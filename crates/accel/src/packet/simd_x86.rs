@@ -89,6 +89,7 @@ unsafe fn planes(q: &[u8; 8]) -> __m256 {
 }
 
 /// `portable::cull` with FMA roundings: children in lanes.
+#[allow(clippy::needless_range_loop)] // a indexes several arrays alike
 #[inline(always)]
 unsafe fn cull_avx2(n: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
     // SAFETY: AVX2/FMA per the contract of `planes`; the only memory
@@ -119,6 +120,7 @@ unsafe fn cull_avx2(n: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
 }
 
 /// `portable::lanes` with FMA roundings: rays in lanes.
+#[allow(clippy::needless_range_loop)] // a indexes several arrays alike
 #[inline(always)]
 unsafe fn lanes_avx2(n: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
     // SAFETY: AVX2/FMA per the contract of `planes`; the aligned loads

@@ -8,7 +8,7 @@ use super::PacketKernel;
 use super::prep::{Lanes8, PacketPrep, WIDTH};
 use crate::brute_force_tests::{random_ray, scene, t_of};
 use crate::node::tests::random_node;
-use crate::traverse::{Kernel, Portable};
+use crate::traverse::Portable;
 use crate::{Bvh, Hit, Ray};
 
 fn key(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
