@@ -163,7 +163,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         }
         let render_settings = args.image.render_settings(scene.active_camera())?;
         let (width, height) = (render_settings.width, render_settings.height);
-        settings::check_framebuffer(width, height, args.scene.max_memory())?;
+        settings::check_framebuffer(width, height, rayon::current_num_threads(), args.scene.max_memory())?;
         let rows = args.tile.map(|t| t.try_rows(height)).transpose()?;
 
         let start = Instant::now();
