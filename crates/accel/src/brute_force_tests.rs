@@ -6,7 +6,7 @@ use glam::Vec3;
 
 use crate::layout::TriBlock;
 use crate::watertight::{RayPrep, intersect_lane};
-use crate::{BuildQuality, Bvh, Hit, Ray};
+use crate::{AnyHit, BuildQuality, Bvh, Hit, Ray};
 
 fn scan(tris: &[[Vec3; 3]], ray: &Ray, t_max: f32) -> Option<Hit> {
     if t_max.is_nan() || t_max <= 0.0 {
@@ -211,4 +211,140 @@ fn batched_closest_hits_equal_single_queries() {
             }
         }
     }
+}
+
+/// Every hit with 0 < t < `t_max` of the valid triangles, by a scan.
+fn scan_all(tris: &[[Vec3; 3]], ray: &Ray, t_max: f32) -> Vec<Hit> {
+    if t_max.is_nan() || t_max <= 0.0 {
+        return Vec::new();
+    }
+    let Some(r) = RayPrep::new(ray.origin, ray.direction, (ray.origin, ray.origin)) else { return Vec::new() };
+    let mut all = Vec::new();
+    for (i, t) in tris.iter().enumerate() {
+        if !crate::build::is_valid(t) {
+            continue;
+        }
+        let mut b = TriBlock::default();
+        b.set(0, t);
+        if let Some(h) = intersect_lane(&b, 0, &r, t_max) {
+            all.push(Hit { triangle: i as u32, t: h.t, u: h.u, v: h.v });
+        }
+    }
+    all
+}
+
+/// A deterministic "alpha test": rejects about half of the flagged
+/// triangles, the same ones for every ray.
+fn passes(triangle: u32) -> bool {
+    (triangle.wrapping_mul(2_654_435_761) >> 16) & 1 == 0
+}
+
+fn check_filtered(bvh: &Bvh, tris: &[[Vec3; 3]], flags: &[bool], rays: usize, seed: u64) -> (usize, usize) {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let (mut rejected_nearest, mut crossings) = (0, 0);
+    for _ in 0..rays {
+        let (ray, t_max) = random_ray(&mut rng);
+        // Accept-all equals the unfiltered query, bit for bit.
+        let plain = bvh.closest_hit(&ray, t_max);
+        let mut asked = 0;
+        let all = bvh.closest_hit_filtered(&ray, t_max, &mut |h| {
+            assert!(flags[h.triangle as usize], "asked about an unflagged triangle");
+            asked += 1;
+            true
+        });
+        assert_eq!(all.map(|h| (h.triangle, h.t.to_bits())), plain.map(|h| (h.triangle, h.t.to_bits())));
+        assert_eq!(bvh.occluded_filtered(&ray, t_max, &mut |_| AnyHit::Block), bvh.occluded(&ray, t_max));
+
+        // A rejecting filter equals the scan over the accepted hits.
+        let hits = scan_all(tris, &ray, t_max);
+        let keep = |h: &Hit| !flags[h.triangle as usize] || passes(h.triangle);
+        let want = hits
+            .iter()
+            .filter(|h| keep(h))
+            .map(|h| h.t)
+            .fold(None, |m: Option<f32>, t| Some(m.map_or(t, |m| m.min(t))));
+        let mut seen = Vec::new();
+        let got = bvh.closest_hit_filtered(&ray, t_max, &mut |h| {
+            assert!(!seen.contains(&h.triangle), "asked twice about {}", h.triangle);
+            seen.push(h.triangle);
+            passes(h.triangle)
+        });
+        assert_eq!(got.map(|h| h.t.to_bits()), want.map(f32::to_bits), "{ray:?} {t_max}");
+        if let Some(g) = got {
+            assert!(keep(&g));
+        }
+        if plain.is_some() && plain.map(|h| h.t) != want {
+            rejected_nearest += 1;
+        }
+
+        // Occlusion: every flagged hit is reported exactly once when all pass.
+        let mut reported = Vec::new();
+        let blocked = bvh.occluded_filtered(&ray, t_max, &mut |h| {
+            reported.push(h.triangle);
+            AnyHit::Pass
+        });
+        let opaque_hit = hits.iter().any(|h| !flags[h.triangle as usize]);
+        assert_eq!(blocked, opaque_hit, "{ray:?} {t_max}");
+        if !opaque_hit {
+            let mut want: Vec<u32> = hits.iter().map(|h| h.triangle).collect();
+            want.sort_unstable();
+            reported.sort_unstable();
+            assert_eq!(reported, want, "{ray:?} {t_max}");
+            crossings += want.len();
+        }
+        let masked =
+            bvh.occluded_filtered(&ray, t_max, &mut |h| if passes(h.triangle) { AnyHit::Pass } else { AnyHit::Block });
+        assert_eq!(masked, hits.iter().any(|h| !flags[h.triangle as usize] || !passes(h.triangle)));
+    }
+    (rejected_nearest, crossings)
+}
+
+/// Filtered queries against the scan, on every preset (High pre-splits the
+/// unflagged triangles only) and both kernels; half the triangles flagged.
+#[test]
+fn filtered_queries_equal_scan_for_every_preset_and_kernel() {
+    let mut rng = fastrand::Rng::with_seed(31);
+    let tris = scene(&mut rng, 3000);
+    let flags: Vec<bool> = (0..tris.len()).map(|i| i % 3 != 0).collect();
+    for quality in BuildQuality::ALL {
+        let mut bvh = Bvh::build_flagged(&tris, quality, &flags);
+        assert!(bvh.has_flagged());
+        let (rejected, crossings) = check_filtered(&bvh, &tris, &flags, 2000, 32);
+        assert!(rejected > 50 && crossings > 50, "{quality:?}: test too weak ({rejected}, {crossings})");
+        // The unfiltered answers are unchanged by the flags.
+        check(&bvh, &tris, 500, 33);
+        bvh.force_portable_kernel();
+        check_filtered(&bvh, &tris, &flags, 1000, 34);
+    }
+    // No flags: the filter is never called.
+    let bvh = Bvh::build_flagged(&tris, BuildQuality::High, &[]);
+    assert!(!bvh.has_flagged());
+    let mut rng = fastrand::Rng::with_seed(35);
+    for _ in 0..200 {
+        let (ray, t_max) = random_ray(&mut rng);
+        assert_eq!(bvh.closest_hit_filtered(&ray, t_max, &mut |_| panic!("asked")), bvh.closest_hit(&ray, t_max));
+        assert_eq!(bvh.occluded_filtered(&ray, t_max, &mut |_| panic!("asked")), bvh.occluded(&ray, t_max));
+    }
+}
+
+/// With High quality, flagged triangles are kept whole: the references
+/// grow only by splits of the others.
+#[test]
+fn flagged_triangles_are_not_split() {
+    // Small triangles and a few long diagonal ones, which High splits.
+    let mut rng = fastrand::Rng::with_seed(36);
+    let mut tris: Vec<[Vec3; 3]> = (0..400)
+        .map(|_| {
+            let c = v3(&mut rng, 40.0);
+            [c, c + v3(&mut rng, 0.5), c + v3(&mut rng, 0.5)]
+        })
+        .collect();
+    for i in 0..10 {
+        let o = i as f32;
+        tris.push([Vec3::new(-20.0, -20.0, o), Vec3::new(20.0, 20.0, o), Vec3::new(20.0, 19.0, o + 0.5)]);
+    }
+    let none = Bvh::build_flagged(&tris, BuildQuality::High, &[]).stats();
+    assert!(none.references > tris.len(), "the test needs splits: {none:?}");
+    let all = Bvh::build_flagged(&tris, BuildQuality::High, &vec![true; tris.len()]).stats();
+    assert_eq!(all.references, tris.len());
 }

@@ -102,6 +102,15 @@ impl Kernel {
     }
 }
 
+/// What a filtered occlusion query's judge says about one hit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnyHit {
+    /// The hit blocks the ray: the query answers occluded at once.
+    Block,
+    /// The ray goes on past it.
+    Pass,
+}
+
 /// Sizes and shape of a built BVH.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BvhStats {
@@ -131,6 +140,9 @@ pub struct Bvh {
     blocks: Vec<TriBlock>,
     /// Input triangle index per slot (`u32::MAX` for padding).
     ids: Vec<u32>,
+    /// Per block, the lanes holding a triangle the caller flagged
+    /// non-opaque (bit `lane`); empty when none was flagged.
+    flags: Vec<u8>,
     /// Stack entries a query may need (`traverse::stack_need` of the depth).
     stack_need: usize,
     /// A box holding every node's corner `p` (the root's decoded box), for
@@ -218,7 +230,19 @@ impl Bvh {
 
     /// Builds with the given preset. Parallel on the current rayon pool.
     pub fn build_with(triangles: &[[Vec3; 3]], quality: BuildQuality) -> Bvh {
+        Bvh::build_flagged(triangles, quality, &[])
+    }
+
+    /// Builds with `non_opaque[i]` marking triangle `i` as one whose hits
+    /// the filtered queries ([`Bvh::closest_hit_filtered`],
+    /// [`Bvh::occluded_filtered`]) ask about; `non_opaque` is empty (none
+    /// flagged) or one entry per triangle. Flagged triangles are never
+    /// pre-split ([`BuildQuality::High`] splits only the others), so each
+    /// sits in exactly one leaf slot and a filter sees each hit once.
+    pub fn build_flagged(triangles: &[[Vec3; 3]], quality: BuildQuality, non_opaque: &[bool]) -> Bvh {
         assert!(triangles.len() < u32::MAX as usize, "too many triangles");
+        assert!(non_opaque.is_empty() || non_opaque.len() == triangles.len(), "one flag per triangle");
+        let flagged = |i: u32| non_opaque.get(i as usize).copied().unwrap_or(false);
         let params = quality.params();
         let valid: Vec<u32> =
             (0..triangles.len() as u32).into_par_iter().filter(|&i| is_valid(&triangles[i as usize])).collect();
@@ -226,6 +250,7 @@ impl Bvh {
             nodes: Vec::new(),
             blocks: Vec::new(),
             ids: Vec::new(),
+            flags: Vec::new(),
             stack_need: 0,
             corners: (Vec3::ZERO, Vec3::ZERO),
             kernel: Kernel::detect(),
@@ -244,7 +269,22 @@ impl Bvh {
         // pre-splitting; `owner[box]` is the box's index into `valid`.
         let mut boxes: Vec<Aabb> = valid.par_iter().map(|&i| tri_aabb(&triangles[i as usize])).collect();
         let mut owner: Vec<u32> = (0..valid.len() as u32).collect();
-        if params.pre_split {
+        // Flagged triangles are kept whole: set aside before the split.
+        let mut kept: (Vec<Aabb>, Vec<u32>) = (Vec::new(), Vec::new());
+        if params.pre_split && non_opaque.contains(&true) {
+            let (mut split_boxes, mut split_owner) = (Vec::with_capacity(boxes.len()), Vec::with_capacity(boxes.len()));
+            for (b, o) in boxes.into_iter().zip(owner) {
+                if flagged(valid[o as usize]) {
+                    kept.0.push(b);
+                    kept.1.push(o);
+                } else {
+                    split_boxes.push(b);
+                    split_owner.push(o);
+                }
+            }
+            (boxes, owner) = (split_boxes, split_owner);
+        }
+        if params.pre_split && !boxes.is_empty() {
             let tris: Vec<Triangle> = valid
                 .iter()
                 .map(|&i| {
@@ -267,6 +307,8 @@ impl Bvh {
                 b.max += pad;
             });
         }
+        boxes.append(&mut kept.0);
+        owner.append(&mut kept.1);
         bvh.references = boxes.len();
 
         let indices: Vec<u32> = (0..boxes.len() as u32).collect();
@@ -283,7 +325,23 @@ impl Bvh {
         drop(bvh2);
 
         bvh.lay_out(wide, &owner, &valid, triangles);
+        if non_opaque.contains(&true) {
+            bvh.flags = bvh
+                .ids
+                .chunks_exact(LANES)
+                .map(|ids| {
+                    ids.iter()
+                        .enumerate()
+                        .fold(0u8, |m, (lane, &id)| m | ((id != u32::MAX && flagged(id)) as u8) << lane)
+                })
+                .collect();
+        }
         bvh
+    }
+
+    /// Whether any triangle was flagged non-opaque at the build.
+    pub fn has_flagged(&self) -> bool {
+        !self.flags.is_empty()
     }
 
     /// Fills the triangle blocks from the wide tree's slots.
@@ -351,6 +409,7 @@ impl Bvh {
         self.nodes.len() * size_of::<Node>()
             + self.blocks.len() * size_of::<TriBlock>()
             + self.ids.len() * size_of::<u32>()
+            + self.flags.len()
     }
 
     /// Uses the portable (non-SIMD) kernel from now on. Answers stay the
@@ -499,6 +558,62 @@ impl Bvh {
             // SAFETY: Kernel::Avx2 is only chosen when the CPU has it.
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2 => unsafe { crate::simd_x86::occluded(tree, &r, t_max, stack) },
+        })
+    }
+
+    /// [`Bvh::closest_hit`] that skips the hits `accept` rejects: the
+    /// nearest hit with 0 < t < `t_max` that is on an unflagged triangle or
+    /// that `accept` answers `true` for. `accept` is asked only about
+    /// flagged triangles (see [`Bvh::build_flagged`]), at most once per
+    /// triangle, and maybe about hits that a nearer one then replaces.
+    /// Without flagged triangles this is [`Bvh::closest_hit`].
+    pub fn closest_hit_filtered(&self, ray: &Ray, t_max: f32, accept: &mut impl FnMut(Hit) -> bool) -> Option<Hit> {
+        if self.flags.is_empty() {
+            return self.closest_hit(ray, t_max);
+        }
+        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
+            return None;
+        }
+        let r = RayPrep::new(ray.origin, ray.direction, self.corners)?;
+        let tree = self.tree();
+        let ids = &self.ids;
+        let mut ask = |slot: usize, h: LaneHit| accept(Hit { triangle: ids[slot], t: h.t, u: h.u, v: h.v });
+        let found = self.with_stack(|stack| match self.kernel {
+            Kernel::Portable => traverse::closest_filtered::<Portable>(tree, &self.flags, &r, t_max, stack, &mut ask),
+            // SAFETY: Kernel::Avx2 is only chosen when the CPU has it.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { crate::simd_x86::closest_filtered(tree, &self.flags, &r, t_max, stack, &mut ask) },
+        });
+        self.hit_of(found)
+    }
+
+    /// [`Bvh::occluded`] with a say for flagged triangles: every hit with
+    /// 0 < t < `t_max` on a flagged triangle is reported to `judge`, in no
+    /// particular order and each triangle at most once (flagged triangles
+    /// are never split), until it answers [`AnyHit::Block`] or an
+    /// unflagged triangle is hit (both: occluded). Without flagged
+    /// triangles this is [`Bvh::occluded`].
+    pub fn occluded_filtered(&self, ray: &Ray, t_max: f32, judge: &mut impl FnMut(Hit) -> AnyHit) -> bool {
+        if self.flags.is_empty() {
+            return self.occluded(ray, t_max);
+        }
+        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
+            return false;
+        }
+        let Some(r) = RayPrep::new(ray.origin, ray.direction, self.corners) else {
+            return false;
+        };
+        let tree = self.tree();
+        let ids = &self.ids;
+        let mut ask =
+            |slot: usize, h: LaneHit| judge(Hit { triangle: ids[slot], t: h.t, u: h.u, v: h.v }) == AnyHit::Block;
+        self.with_stack(|stack| match self.kernel {
+            Kernel::Portable => traverse::occluded_filtered::<Portable>(tree, &self.flags, &r, t_max, stack, &mut ask),
+            // SAFETY: Kernel::Avx2 is only chosen when the CPU has it.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe {
+                crate::simd_x86::occluded_filtered(tree, &self.flags, &r, t_max, stack, &mut ask)
+            },
         })
     }
 }

@@ -29,6 +29,11 @@
 //!   runs on all 8 children at once and the triangle test on a block of 4
 //!   (`simd_x86.rs`); elsewhere a portable scalar path gives the same
 //!   triangle answers bit for bit.
+//! - Filtered queries ([`Bvh::closest_hit_filtered`],
+//!   [`Bvh::occluded_filtered`]) ask a caller's callback about hits on
+//!   triangles flagged at the build ([`Bvh::build_flagged`]: alpha-tested
+//!   or blended surfaces), one 4-bit lane mask per block; the plain
+//!   queries never look at the flags.
 //! - [`offset_ray_origin`] (`offset.rs`) moves secondary-ray origins off the
 //!   surface (Wächter & Binder, Ray Tracing Gems ch. 6).
 //!
@@ -49,7 +54,7 @@ mod simd_x86;
 mod traverse;
 mod watertight;
 
-pub use build::{BuildQuality, Bvh, BvhStats};
+pub use build::{AnyHit, BuildQuality, Bvh, BvhStats};
 pub use offset::offset_ray_origin;
 
 /// A ray `origin + t · direction` in world space; `direction` need not be

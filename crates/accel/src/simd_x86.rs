@@ -85,6 +85,38 @@ pub(crate) unsafe fn occluded(tree: Tree, r: &RayPrep, t_max: f32, stack: &mut S
     traverse::occluded::<Avx2>(tree, r, t_max, stack)
 }
 
+/// Filtered closest hit through the AVX2 kernel.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA ([`available`]).
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn closest_filtered(
+    tree: Tree,
+    flags: &[u8],
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+    accept: &mut impl FnMut(usize, LaneHit) -> bool,
+) -> Option<(usize, LaneHit)> {
+    traverse::closest_filtered::<Avx2>(tree, flags, r, t_max, stack, accept)
+}
+
+/// Filtered occlusion through the AVX2 kernel.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA ([`available`]).
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn occluded_filtered(
+    tree: Tree,
+    flags: &[u8],
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+    blocks: &mut impl FnMut(usize, LaneHit) -> bool,
+) -> bool {
+    traverse::occluded_filtered::<Avx2>(tree, flags, r, t_max, stack, blocks)
+}
+
 /// 8 quantized planes as floats.
 #[inline(always)]
 unsafe fn planes(q: &[u8; 8]) -> __m256 {

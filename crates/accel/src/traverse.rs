@@ -221,6 +221,19 @@ impl NearFirst {
     /// Visits one node and picks the next; false once the walk is over.
     #[inline(always)]
     fn step<K: Kernel>(&mut self, tree: Tree, r: &RayPrep, stack: &mut Stack) -> bool {
+        self.step_with::<K>(tree, r, stack, &mut |block, lanes, t_max| K::closest(&tree.blocks[block], lanes, r, t_max))
+    }
+
+    /// [`NearFirst::step`] with the leaf test given: `leaf(block, lanes,
+    /// t_max)` answers the closest hit it accepts among those lanes.
+    #[inline(always)]
+    fn step_with<K: Kernel>(
+        &mut self,
+        tree: Tree,
+        r: &RayPrep,
+        stack: &mut Stack,
+        leaf: &mut impl FnMut(usize, u32, f32) -> Option<(usize, LaneHit)>,
+    ) -> bool {
         if !self.live {
             return false;
         }
@@ -233,7 +246,7 @@ impl NearFirst {
             let lanes = (slot_mask >> shift) & ((1 << LANES) - 1);
             slot_mask &= !(((1 << LANES) - 1) << shift);
             let block = (node.slot_base / LANES as u32 + block) as usize;
-            if let Some((lane, h)) = K::closest(&tree.blocks[block], lanes, r, self.t_max) {
+            if let Some((lane, h)) = leaf(block, lanes, self.t_max) {
                 self.best = Some((block * LANES + lane, h));
                 self.t_max = h.t;
             }
@@ -299,6 +312,77 @@ pub(crate) fn occluded<K: Kernel>(tree: Tree, r: &RayPrep, t_max: f32, stack: &m
         } else {
             Some(t)
         }
+    });
+    hit
+}
+
+/// [`closest_near_first`] that asks `accept(slot, hit)` about every
+/// candidate hit on a lane flagged in `flags` (one 4-bit lane mask per
+/// block) and skips the rejected ones: the nearest accepted hit. Unflagged
+/// lanes are never asked about. `accept` may be called for hits that a
+/// nearer one later replaces, at most once per slot.
+#[inline(always)]
+pub(crate) fn closest_filtered<K: Kernel>(
+    tree: Tree,
+    flags: &[u8],
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+    accept: &mut impl FnMut(usize, LaneHit) -> bool,
+) -> Option<(usize, LaneHit)> {
+    let mut walk = NearFirst::new(tree, t_max);
+    let mut leaf = |block: usize, lanes: u32, t: f32| {
+        let b = &tree.blocks[block];
+        let flagged = flags[block] as u32 & lanes;
+        if flagged == 0 {
+            return K::closest(b, lanes, r, t);
+        }
+        let mut lanes = lanes;
+        while lanes != 0 {
+            let (lane, h) = K::closest(b, lanes, r, t)?;
+            if flagged & (1 << lane) == 0 || accept(block * LANES + lane, h) {
+                return Some((lane, h));
+            }
+            lanes &= !(1 << lane);
+        }
+        None
+    };
+    while walk.step_with::<K>(tree, r, stack, &mut leaf) {}
+    walk.best
+}
+
+/// [`occluded`] that asks `blocks(slot, hit)` about every hit with
+/// 0 < t < `t_max` on a lane flagged in `flags`, in no particular order,
+/// each slot at most once; an unflagged hit, or a flagged one it answers
+/// `true` for, ends the walk as occluded.
+#[inline(always)]
+pub(crate) fn occluded_filtered<K: Kernel>(
+    tree: Tree,
+    flags: &[u8],
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+    blocks: &mut impl FnMut(usize, LaneHit) -> bool,
+) -> bool {
+    let mut hit = false;
+    walk::<K>(tree, r, t_max, stack, |block, lanes, t| {
+        let b = &tree.blocks[block];
+        let flagged = flags[block] as u32 & lanes;
+        let opaque = lanes & !flagged;
+        if opaque != 0 && K::any(b, opaque, r, t) {
+            hit = true;
+            return None;
+        }
+        let mut rest = flagged;
+        while rest != 0 {
+            let Some((lane, h)) = K::closest(b, rest, r, t) else { break };
+            rest &= !(1 << lane);
+            if blocks(block * LANES + lane, h) {
+                hit = true;
+                return None;
+            }
+        }
+        Some(t)
     });
     hit
 }

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use glam::Vec3;
-use strahl_accel::Bvh;
+use strahl_accel::BuildQuality;
 use strahl_shade::{RenderSettings, render};
 
 use crate::output::{self, PngTransform};
@@ -84,7 +84,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     settings::check_framebuffer(width, height, args.scene.max_memory())?;
 
     let start = Instant::now();
-    let bvh = Bvh::build(&scene.positions);
+    let bvh = strahl_shade::build_bvh(&scene, BuildQuality::default());
     let build_time = start.elapsed();
 
     let render_settings = RenderSettings {

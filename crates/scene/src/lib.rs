@@ -30,7 +30,7 @@ pub use load::{
     AUTOMATIC_YFOV_DEGREES, BYTES_PER_TRIANGLE, CameraSelect, IGNORED_EXTENSIONS, LoadOptions, MAX_IMAGE_BYTES,
     MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, automatic_camera, human_bytes, khr_texture_transform, load, load_bytes,
 };
-pub use material::{Material, MaterialOverrides, Phong};
+pub use material::{AlphaMode, Material, MaterialModel, MaterialOverrides, Phong};
 pub use scene::{Scene, SceneStats};
 pub use summary::{
     CameraSummary, Counts, LightSummary, MaterialSummary, SceneSummary, TextureRefSummary, TextureSummary, summary,

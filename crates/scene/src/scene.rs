@@ -31,6 +31,10 @@ pub struct Scene {
     /// the scene has COLOR_0; otherwise one entry per triangle (white where
     /// the primitive has none).
     pub colors: Vec<[Vec3; 3]>,
+    /// COLOR_0's alpha, three per triangle. Empty unless a primitive of a
+    /// MASK or BLEND material has a four-component COLOR_0; otherwise one
+    /// entry per triangle (1 where there is none).
+    pub color_alphas: Vec<[f32; 3]>,
     /// Index into `materials` for every triangle.
     pub material_ids: Vec<u32>,
     pub materials: Vec<Material>,
@@ -63,6 +67,28 @@ pub struct SceneStats {
 impl Scene {
     pub fn triangle_count(&self) -> usize {
         self.positions.len()
+    }
+
+    /// Whether any material is MASK or BLEND: only then do rays need the
+    /// filtered (any-hit) queries.
+    pub fn has_non_opaque(&self) -> bool {
+        self.materials.iter().any(|m| m.is_non_opaque())
+    }
+
+    /// Whether any material is BLEND.
+    pub fn has_blend(&self) -> bool {
+        self.materials.iter().any(|m| m.alpha_mode == crate::AlphaMode::Blend)
+    }
+
+    /// Per triangle: whether its material is MASK or BLEND (what the BVH
+    /// build is told, so that it asks about α only there). Empty when
+    /// every material is opaque.
+    pub fn non_opaque_triangles(&self) -> Vec<bool> {
+        if !self.has_non_opaque() {
+            return Vec::new();
+        }
+        let flags: Vec<bool> = self.materials.iter().map(|m| m.is_non_opaque()).collect();
+        self.material_ids.iter().map(|&m| flags.get(m as usize).copied().unwrap_or(false)).collect()
     }
 
     /// The camera to render from.

@@ -55,6 +55,15 @@ pub struct LightSummary {
 #[derive(Clone, Debug, Serialize)]
 pub struct MaterialSummary {
     pub name: String,
+    /// The glTF material model: "metallic-roughness",
+    /// "specular-glossiness" or "unlit".
+    pub model: &'static str,
+    /// Specular-glossiness: specularFactor (F0).
+    pub specular_factor: Option<[f32; 3]>,
+    /// "OPAQUE", "MASK (cutoff c)" or "BLEND".
+    pub alpha_mode: String,
+    /// baseColorFactor.a (diffuseFactor.a).
+    pub alpha: f32,
     pub base_color: [f32; 3],
     pub metallic: f32,
     pub ambient: [f32; 3],
@@ -151,6 +160,13 @@ pub fn summary(scene: &Scene) -> SceneSummary {
             .iter()
             .map(|m| MaterialSummary {
                 name: m.name.clone(),
+                model: m.model.label(),
+                specular_factor: match m.model {
+                    crate::MaterialModel::SpecularGlossiness { f0 } => Some(a3(f0)),
+                    _ => None,
+                },
+                alpha_mode: m.alpha_mode.label(),
+                alpha: m.alpha,
                 base_color: a3(m.base_color),
                 metallic: m.metallic,
                 ambient: a3(m.ambient),
@@ -299,7 +315,16 @@ impl fmt::Display for SceneSummary {
         }
         writeln!(f, "\nmaterials:")?;
         for (i, m) in self.materials.iter().enumerate() {
-            writeln!(f, "  [{i}] '{}'  base color {}  metallic {}", m.name, V3(m.base_color), Num(m.metallic))?;
+            write!(f, "  [{i}] '{}'  {}  base color {}", m.name, m.model, V3(m.base_color))?;
+            match m.specular_factor {
+                Some(f0) => write!(f, "  specular factor {}", V3(f0))?,
+                None if m.model == "metallic-roughness" => write!(f, "  metallic {}", Num(m.metallic))?,
+                None => {}
+            }
+            if m.alpha_mode != "OPAQUE" {
+                write!(f, "  alpha {} {}", m.alpha_mode, Num(m.alpha))?;
+            }
+            writeln!(f)?;
             write!(
                 f,
                 "      ambient {}  diffuse {}  specular {}  shininess {}",

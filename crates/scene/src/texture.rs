@@ -1,11 +1,12 @@
 use glam::{Affine2, Vec2};
 
 /// A decoded image: 8-bit RGB texels as stored in the file (not yet
-/// decoded from sRGB), row 0 at the top.
+/// decoded from sRGB), row 0 at the top, and its alpha where needed.
 ///
 /// The loader converts every PNG or JPEG to this form: 16-bit channels are
 /// rounded to 8 bits, grey is replicated to R = G = B, palettes are
-/// expanded, and alpha is dropped (there is no blending).
+/// expanded. Alpha (RGBA and grey-alpha images) is kept only when a MASK or
+/// BLEND material reads the image as its base color texture.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
     /// The image's name or URI, for messages.
@@ -14,6 +15,10 @@ pub struct Texture {
     pub height: u32,
     /// `width × height` texels, row-major from the top-left.
     pub texels: Vec<[u8; 3]>,
+    /// `width × height` alpha values (linear, value / 255), same order as
+    /// `texels`; empty when the image has no alpha channel or no MASK/BLEND
+    /// material needs it (then α = 1).
+    pub alpha: Vec<u8>,
 }
 
 /// A material's use of a texture.

@@ -38,7 +38,7 @@ fn scene_option_then_default_scene_then_scene_0() {
 
 #[test]
 fn unsupported_required_extension_is_an_error_naming_it() {
-    for ext in ["KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_texture_basisu", "KHR_materials_unlit"] {
+    for ext in ["KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_texture_basisu"] {
         let mut g = Gltf::new();
         let m = triangle(&mut g);
         let n = g.node(json!({ "mesh": m }));

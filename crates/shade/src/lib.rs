@@ -11,6 +11,7 @@
 //!   samples are seeded from the pixel's coordinates, and each pixel is
 //!   computed by exactly one thread.
 
+mod alpha;
 mod camera_rays;
 mod film;
 mod lighting;
@@ -19,10 +20,11 @@ mod sampling;
 mod settings;
 mod texture_sample;
 
+pub use alpha::{MAX_LAYERS, alpha_at};
 pub use camera_rays::CameraRays;
 pub use film::Film;
 pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_window, spot_falloff};
-pub use render::{RayCounts, Renderer, render};
+pub use render::{RayCounts, Renderer, build_bvh, render};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
-pub use texture_sample::{TexelDecode, srgb_to_linear};
+pub use texture_sample::{TexelDecode, sample_alpha, srgb_to_linear};

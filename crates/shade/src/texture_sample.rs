@@ -32,31 +32,48 @@ impl TexelDecode {
     /// transform is applied — that is done here). Non-finite coordinates
     /// read the texel at (0, 0).
     pub fn sample(&self, texture: &Texture, tex_ref: &TextureRef, uv: Vec2) -> Vec3 {
-        let uv = tex_ref.transform_uv(uv);
-        let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
-        let sampler = tex_ref.sampler;
-        let (w, h) = (texture.width, texture.height);
-        let x = into_range(uv.x as f64 * w as f64, w, sampler.wrap_s);
-        let y = into_range(uv.y as f64 * h as f64, h, sampler.wrap_t);
-        match sampler.mag_filter {
-            Filter::Nearest => {
-                let xi = wrap(x.floor() as i64, w, sampler.wrap_s);
-                let yi = wrap(y.floor() as i64, h, sampler.wrap_t);
-                self.texel(texture, xi, yi)
-            }
-            Filter::Linear => {
-                let (x, y) = (x - 0.5, y - 0.5);
-                let (x0, y0) = (x.floor(), y.floor());
-                let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
-                let (x0, y0) = (x0 as i64, y0 as i64);
-                let xa = wrap(x0, w, sampler.wrap_s);
-                let xb = wrap(x0 + 1, w, sampler.wrap_s);
-                let ya = wrap(y0, h, sampler.wrap_t);
-                let yb = wrap(y0 + 1, h, sampler.wrap_t);
-                let top = self.texel(texture, xa, ya).lerp(self.texel(texture, xb, ya), fx);
-                let bottom = self.texel(texture, xa, yb).lerp(self.texel(texture, xb, yb), fx);
-                top.lerp(bottom, fy)
-            }
+        filtered(texture, tex_ref, uv, |x, y| self.texel(texture, x, y))
+    }
+}
+
+/// The texture's alpha at `uv` (value / 255, no sRGB decode), filtered
+/// and wrapped exactly like [`TexelDecode::sample`]'s color; 1 for a
+/// texture without alpha.
+pub fn sample_alpha(texture: &Texture, tex_ref: &TextureRef, uv: Vec2) -> f32 {
+    if texture.alpha.is_empty() {
+        return 1.0;
+    }
+    let at = |x: u32, y: u32| Vec3::splat(texture.alpha[(y * texture.width + x) as usize] as f32 / 255.0);
+    filtered(texture, tex_ref, uv, at).x
+}
+
+/// The magnification filter and wrap modes over `texel(x, y)`.
+#[inline(always)]
+fn filtered(texture: &Texture, tex_ref: &TextureRef, uv: Vec2, texel: impl Fn(u32, u32) -> Vec3) -> Vec3 {
+    let uv = tex_ref.transform_uv(uv);
+    let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
+    let sampler = tex_ref.sampler;
+    let (w, h) = (texture.width, texture.height);
+    let x = into_range(uv.x as f64 * w as f64, w, sampler.wrap_s);
+    let y = into_range(uv.y as f64 * h as f64, h, sampler.wrap_t);
+    match sampler.mag_filter {
+        Filter::Nearest => {
+            let xi = wrap(x.floor() as i64, w, sampler.wrap_s);
+            let yi = wrap(y.floor() as i64, h, sampler.wrap_t);
+            texel(xi, yi)
+        }
+        Filter::Linear => {
+            let (x, y) = (x - 0.5, y - 0.5);
+            let (x0, y0) = (x.floor(), y.floor());
+            let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
+            let (x0, y0) = (x0 as i64, y0 as i64);
+            let xa = wrap(x0, w, sampler.wrap_s);
+            let xb = wrap(x0 + 1, w, sampler.wrap_s);
+            let ya = wrap(y0, h, sampler.wrap_t);
+            let yb = wrap(y0 + 1, h, sampler.wrap_t);
+            let top = texel(xa, ya).lerp(texel(xb, ya), fx);
+            let bottom = texel(xa, yb).lerp(texel(xb, yb), fx);
+            top.lerp(bottom, fy)
         }
     }
 }
@@ -100,7 +117,13 @@ mod tests {
     /// 4 × 2 texels with distinct red values 0, 10, …, 70 (raw decode keeps
     /// them as /255).
     fn strip() -> Texture {
-        Texture { name: "t".into(), width: 4, height: 2, texels: (0..8).map(|i| [i as u8 * 10, 0, 255]).collect() }
+        Texture {
+            name: "t".into(),
+            width: 4,
+            height: 2,
+            texels: (0..8).map(|i| [i as u8 * 10, 0, 255]).collect(),
+            alpha: Vec::new(),
+        }
     }
 
     fn tex_ref(wrap_s: Wrap, filter: Filter) -> TextureRef {
@@ -159,10 +182,31 @@ mod tests {
 
     #[test]
     fn bilinear_filters_after_srgb_decode() {
-        let t = Texture { name: "bw".into(), width: 2, height: 1, texels: vec![[0, 0, 0], [255, 255, 255]] };
+        let t = Texture {
+            name: "bw".into(),
+            width: 2,
+            height: 1,
+            texels: vec![[0, 0, 0], [255, 255, 255]],
+            alpha: Vec::new(),
+        };
         let r = tex_ref(Wrap::ClampToEdge, Filter::Linear);
         let mid = TexelDecode::new(TextureDecode::Srgb).sample(&t, &r, Vec2::new(0.5, 0.5));
         assert!((mid.x - 0.5).abs() < 1e-6, "linear average of black and white is 0.5, got {}", mid.x);
+    }
+
+    #[test]
+    fn alpha_is_filtered_like_color_without_decode() {
+        let mut t = strip();
+        t.alpha = (0..8).map(|i| i as u8 * 10).collect();
+        let raw = TexelDecode::new(TextureDecode::Raw);
+        for filter in [Filter::Nearest, Filter::Linear] {
+            let r = tex_ref(Wrap::Repeat, filter);
+            for (s, t_) in [(0.1, 0.1), (0.5, 0.25), (0.4375, 0.6), (0.0, 0.25), (-0.3, 0.9)] {
+                let a = sample_alpha(&t, &r, Vec2::new(s, t_)) * 255.0;
+                assert!((a - red(&raw, &r, s, t_)).abs() < 1e-3, "{filter:?} ({s}, {t_}): {a}");
+            }
+        }
+        assert_eq!(sample_alpha(&strip(), &tex_ref(Wrap::Repeat, Filter::Linear), Vec2::ZERO), 1.0);
     }
 
     #[test]

@@ -160,7 +160,7 @@ fn global_ambient_adds_to_the_lights_ambient() {
 }
 
 fn one_texel(rgb: [u8; 3]) -> Texture {
-    Texture { name: "t".into(), width: 1, height: 1, texels: vec![rgb] }
+    Texture { name: "t".into(), width: 1, height: 1, texels: vec![rgb], alpha: Vec::new() }
 }
 
 #[test]
@@ -195,6 +195,7 @@ fn texture_coordinates_are_interpolated_top_left_origin() {
         width: 2,
         height: 2,
         texels: vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]],
+        alpha: Vec::new(),
     });
     quad(&mut s, 0.0, 1.0, false, 0);
     // uv (0.4, 0.4) after the transform: the top-left texel, red.

@@ -17,6 +17,7 @@ pub(crate) struct Triangles {
     pub base_uvs: Vec<[Vec2; 3]>,
     pub emissive_uvs: Vec<[Vec2; 3]>,
     pub colors: Vec<[Vec3; 3]>,
+    pub color_alphas: Vec<[f32; 3]>,
     pub material_ids: Vec<u32>,
     /// Vertex normals that were not finite or zero after the transform,
     /// replaced by the geometric normal.
@@ -36,6 +37,7 @@ struct Out<'a> {
     base_uvs: &'a mut [[Vec2; 3]],
     emissive_uvs: &'a mut [[Vec2; 3]],
     colors: &'a mut [[Vec3; 3]],
+    color_alphas: &'a mut [[f32; 3]],
     material_ids: &'a mut [u32],
 }
 
@@ -50,10 +52,27 @@ impl<'a> Out<'a> {
         let (b0, b1) = split(self.base_uvs, n);
         let (e0, e1) = split(self.emissive_uvs, n);
         let (c0, c1) = split(self.colors, n);
+        let (a0, a1) = split(self.color_alphas, n);
         let (m0, m1) = split(self.material_ids, n);
         (
-            Out { positions: p0, normals: n0, base_uvs: b0, emissive_uvs: e0, colors: c0, material_ids: m0 },
-            Out { positions: p1, normals: n1, base_uvs: b1, emissive_uvs: e1, colors: c1, material_ids: m1 },
+            Out {
+                positions: p0,
+                normals: n0,
+                base_uvs: b0,
+                emissive_uvs: e0,
+                colors: c0,
+                color_alphas: a0,
+                material_ids: m0,
+            },
+            Out {
+                positions: p1,
+                normals: n1,
+                base_uvs: b1,
+                emissive_uvs: e1,
+                colors: c1,
+                color_alphas: a1,
+                material_ids: m1,
+            },
         )
     }
 }
@@ -140,6 +159,16 @@ fn fill(p: &Placed<'_>, start: usize, out: Out<'_>) -> usize {
             None => out.colors.fill([Vec3::ONE; 3]),
         }
     }
+    if !out.color_alphas.is_empty() {
+        match &prim.color_alphas {
+            Some(src) => {
+                for (d, t) in out.color_alphas.iter_mut().zip(tris) {
+                    *d = corners(t).map(|i| src[i]);
+                }
+            }
+            None => out.color_alphas.fill([1.0; 3]),
+        }
+    }
     bad
 }
 
@@ -152,9 +181,14 @@ pub(crate) fn assemble(draws: &[Draw], meshes: &[Vec<Primitive>]) -> Result<Tria
     let want_base = jobs.iter().any(|(p, _)| p.wants_base_uvs);
     let want_emissive = jobs.iter().any(|(p, _)| p.wants_emissive_uvs);
     let want_colors = jobs.iter().any(|(p, _)| p.colors.is_some());
+    let want_alphas = jobs.iter().any(|(p, _)| p.color_alphas.is_some());
 
     let mut t = Triangles::default();
-    let bytes_per = 2 * 36 + 4 + 24 * (want_base as usize + want_emissive as usize) + 36 * want_colors as usize;
+    let bytes_per = 2 * 36
+        + 4
+        + 24 * (want_base as usize + want_emissive as usize)
+        + 36 * want_colors as usize
+        + 12 * want_alphas as usize;
     let too_big = || {
         format!(
             "the scene has {total} triangles; {} GiB of memory could not be reserved for them",
@@ -179,6 +213,10 @@ pub(crate) fn assemble(draws: &[Draw], meshes: &[Vec<Primitive>]) -> Result<Tria
         reserve(&mut t.colors, total).map_err(|_| too_big())?;
         t.colors.resize(total, [Vec3::ONE; 3]);
     }
+    if want_alphas {
+        reserve(&mut t.color_alphas, total).map_err(|_| too_big())?;
+        t.color_alphas.resize(total, [1.0; 3]);
+    }
 
     // Hand every job its own slices of the output.
     let mut rest = Out {
@@ -187,6 +225,7 @@ pub(crate) fn assemble(draws: &[Draw], meshes: &[Vec<Primitive>]) -> Result<Tria
         base_uvs: &mut t.base_uvs,
         emissive_uvs: &mut t.emissive_uvs,
         colors: &mut t.colors,
+        color_alphas: &mut t.color_alphas,
         material_ids: &mut t.material_ids,
     };
     let mut tasks = Vec::with_capacity(jobs.len());

@@ -1,11 +1,14 @@
 //! glTF materials → [`Material`] by the contract's mapping
-//! ([`Material::from_pbr`]), emissive, texture slots and `extras` overrides.
+//! ([`Material::from_pbr`], [`Material::from_specular_glossiness`],
+//! [`Material::unlit`]), alpha mode, emissive, texture slots and `extras`
+//! overrides.
 use glam::Vec3;
 use gltf::json::Root;
 
 use super::textures::{ImageSlots, texture_ref};
 use super::warnings::Warnings;
-use crate::{Material, extras};
+use crate::{AlphaMode, Material, extras};
+use gltf::json::validation::Checked;
 
 /// Every material of the file, in file order, and what the geometry needs
 /// to know about each.
@@ -63,33 +66,81 @@ fn map_material(
     let name = m.name.clone().unwrap_or_default();
     let owner = if name.is_empty() { format!("material {index}") } else { format!("material {index} '{name}'") };
     let pbr = &m.pbr_metallic_roughness;
-    let [r, g, b, _alpha] = pbr.base_color_factor.0;
-    let base_color = Vec3::new(r, g, b);
-    let metallic = pbr.metallic_factor.0;
-    let roughness = pbr.roughness_factor.0;
-    if !(base_color.is_finite() && metallic.is_finite() && roughness.is_finite()) {
-        return Err(format!("{owner}: baseColorFactor, metallicFactor and roughnessFactor must be finite"));
-    }
+    let ext = m.extensions.as_ref();
+    let spec_gloss = ext.and_then(|e| e.pbr_specular_glossiness.as_ref());
+    let unlit = ext.is_some_and(|e| e.unlit.is_some());
     let in_unit = |v: f32| (0.0..=1.0).contains(&v);
-    if !(base_color.to_array().into_iter().all(in_unit) && in_unit(metallic) && in_unit(roughness)) {
-        warnings.push(format!("{owner}: baseColorFactor/metallicFactor/roughnessFactor outside [0, 1] clamped"));
-    }
-    let mut material = Material::from_pbr(
-        name,
-        base_color.clamp(Vec3::ZERO, Vec3::ONE),
-        metallic.clamp(0.0, 1.0),
-        roughness.clamp(0.0, 1.0),
-    );
+    // Unlit wins over specular-glossiness where a file has both: it says
+    // how to shade, the other only what the PBR values are.
+    let (mut material, factor_alpha, texture_info, texture_slot) = match spec_gloss {
+        Some(sg) if !unlit => {
+            let [r, g, b, a] = sg.diffuse_factor.0;
+            let diffuse = Vec3::new(r, g, b);
+            let f0 = Vec3::from_array(sg.specular_factor.0);
+            let gloss = sg.glossiness_factor.0;
+            if !(diffuse.is_finite() && a.is_finite() && f0.is_finite() && gloss.is_finite()) {
+                return Err(format!("{owner}: diffuseFactor, specularFactor and glossinessFactor must be finite"));
+            }
+            if !(diffuse.to_array().into_iter().chain(f0.to_array()).all(in_unit) && in_unit(gloss) && in_unit(a)) {
+                warnings.push(format!("{owner}: diffuseFactor/specularFactor/glossinessFactor outside [0, 1] clamped"));
+            }
+            let material = Material::from_specular_glossiness(
+                name,
+                diffuse.clamp(Vec3::ZERO, Vec3::ONE),
+                f0.clamp(Vec3::ZERO, Vec3::ONE),
+                gloss.clamp(0.0, 1.0),
+            );
+            (material, a, sg.diffuse_texture.as_ref(), "diffuseTexture")
+        }
+        _ => {
+            let [r, g, b, a] = pbr.base_color_factor.0;
+            let base_color = Vec3::new(r, g, b);
+            let metallic = pbr.metallic_factor.0;
+            let roughness = pbr.roughness_factor.0;
+            if !(base_color.is_finite() && a.is_finite() && metallic.is_finite() && roughness.is_finite()) {
+                return Err(format!("{owner}: baseColorFactor, metallicFactor and roughnessFactor must be finite"));
+            }
+            if !(base_color.to_array().into_iter().all(in_unit)
+                && in_unit(metallic)
+                && in_unit(roughness)
+                && in_unit(a))
+            {
+                warnings
+                    .push(format!("{owner}: baseColorFactor/metallicFactor/roughnessFactor outside [0, 1] clamped"));
+            }
+            let base_color = base_color.clamp(Vec3::ZERO, Vec3::ONE);
+            let material = if unlit {
+                Material::unlit(name, base_color)
+            } else {
+                Material::from_pbr(name, base_color, metallic.clamp(0.0, 1.0), roughness.clamp(0.0, 1.0))
+            };
+            (material, a, pbr.base_color_texture.as_ref(), "baseColorTexture")
+        }
+    };
+    material.alpha = factor_alpha.clamp(0.0, 1.0);
+    material.alpha_mode = match m.alpha_mode {
+        Checked::Valid(gltf::json::material::AlphaMode::Mask) => {
+            let cutoff = m.alpha_cutoff.map_or(0.5, |c| c.0);
+            if !cutoff.is_finite() {
+                return Err(format!("{owner}: alphaCutoff must be finite, got {cutoff}"));
+            }
+            AlphaMode::Mask { cutoff }
+        }
+        Checked::Valid(gltf::json::material::AlphaMode::Blend) => AlphaMode::Blend,
+        Checked::Valid(gltf::json::material::AlphaMode::Opaque) | Checked::Invalid => AlphaMode::Opaque,
+    };
 
     let mut base_set = None;
-    if let Some(info) = &pbr.base_color_texture {
-        let (tex, set) = texture_ref(root, info, images).map_err(|e| format!("{owner} baseColorTexture: {e}"))?;
+    if let Some(info) = texture_info {
+        let (tex, set) = texture_ref(root, info, images).map_err(|e| format!("{owner} {texture_slot}: {e}"))?;
+        if material.is_non_opaque() {
+            images.keep_alpha(tex.texture);
+        }
         material.texture = Some(tex);
         base_set = Some(set);
     }
 
-    let strength =
-        m.extensions.as_ref().and_then(|e| e.emissive_strength.as_ref()).map_or(1.0, |s| s.emissive_strength.0);
+    let strength = ext.and_then(|e| e.emissive_strength.as_ref()).map_or(1.0, |s| s.emissive_strength.0);
     let emissive = Vec3::from_array(m.emissive_factor.0) * strength;
     if !emissive.is_finite() || emissive.min_element() < 0.0 {
         return Err(format!("{owner}: emissiveFactor × emissive_strength must be finite and >= 0, got {emissive}"));

@@ -155,6 +155,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
         base_uvs: triangles.base_uvs,
         emissive_uvs: triangles.emissive_uvs,
         colors: triangles.colors,
+        color_alphas: triangles.color_alphas,
         material_ids: triangles.material_ids,
         materials: table.materials,
         textures,

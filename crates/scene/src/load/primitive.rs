@@ -17,8 +17,11 @@ pub(crate) struct Primitive {
     /// when it has no texture or the primitive lacks the set.
     pub base_uvs: Option<Vec<Vec2>>,
     pub emissive_uvs: Option<Vec<Vec2>>,
-    /// COLOR_0 as linear RGB (alpha dropped).
+    /// COLOR_0 as linear RGB.
     pub colors: Option<Vec<Vec3>>,
+    /// COLOR_0's alpha, only where it has one and the material is MASK or
+    /// BLEND (else dropped: α = 1).
+    pub color_alphas: Option<Vec<f32>>,
     pub triangles: Vec<[u32; 3]>,
     pub material: u32,
     /// Whether the material has a base color / emissive texture (so the
@@ -136,14 +139,16 @@ fn decode_primitive(
     let base_uvs = read_uvs(base_set)?;
     let emissive_uvs = if emissive_set == base_set { base_uvs.clone() } else { read_uvs(emissive_set)? };
 
-    let colors = match attribute(Semantic::Colors(0)) {
+    let wants_alpha = materials.materials[material as usize].is_non_opaque();
+    let (colors, color_alphas) = match attribute(Semantic::Colors(0)) {
         Some(a) => {
             let (flat, dims) = accessor::read_floats(root, buffers, a, &[3, 4], &format!("{what} COLOR_0"))?;
             let v: Vec<Vec3> = flat.chunks_exact(dims).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
             same_count(v.len(), "COLOR_0")?;
-            Some(v)
+            let alphas = (dims == 4 && wants_alpha).then(|| flat.chunks_exact(4).map(|c| c[3]).collect());
+            (Some(v), alphas)
         }
-        None => None,
+        None => (None, None),
     };
 
     let indices = match prim.indices {
@@ -168,6 +173,7 @@ fn decode_primitive(
         base_uvs,
         emissive_uvs,
         colors,
+        color_alphas,
         triangles,
         material,
         wants_base_uvs: base_set.is_some(),

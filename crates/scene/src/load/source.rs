@@ -12,8 +12,10 @@ use super::warnings::Warnings;
 use crate::LoadError;
 
 /// Extensions whose data this crate reads.
-pub const SUPPORTED_EXTENSIONS: [&str; 5] = [
+pub const SUPPORTED_EXTENSIONS: [&str; 7] = [
     "KHR_lights_punctual",
+    "KHR_materials_pbrSpecularGlossiness",
+    "KHR_materials_unlit",
     "KHR_texture_transform",
     "KHR_materials_emissive_strength",
     "EXT_mesh_gpu_instancing",
@@ -25,7 +27,7 @@ pub const SUPPORTED_EXTENSIONS: [&str; 5] = [
 /// Extensions that only refine a PBR material (or add metadata) beyond
 /// what the contract's Phong mapping reads: accepted, even when required,
 /// with a warning that they are ignored.
-pub const IGNORED_EXTENSIONS: [&str; 14] = [
+pub const IGNORED_EXTENSIONS: [&str; 13] = [
     "KHR_materials_specular",
     "KHR_materials_ior",
     "KHR_materials_transmission",
@@ -37,7 +39,6 @@ pub const IGNORED_EXTENSIONS: [&str; 14] = [
     "KHR_materials_anisotropy",
     "KHR_materials_dispersion",
     "KHR_materials_diffuse_transmission",
-    "KHR_materials_unlit",
     "KHR_xmp_json_ld",
     "KHR_xmp",
 ];
@@ -45,8 +46,7 @@ pub const IGNORED_EXTENSIONS: [&str; 14] = [
 /// Extensions that change what the file means for us only when required;
 /// optional ones are ignored with a warning, like every unknown extension.
 fn unusable_if_required(name: &str) -> bool {
-    // Unlit replaces shading: rendering it Phong-lit would be wrong.
-    name == "KHR_materials_unlit" || !IGNORED_EXTENSIONS.contains(&name) && !SUPPORTED_EXTENSIONS.contains(&name)
+    !IGNORED_EXTENSIONS.contains(&name) && !SUPPORTED_EXTENSIONS.contains(&name)
 }
 
 /// A parsed file: the JSON document and the GLB `BIN` chunk, if any.

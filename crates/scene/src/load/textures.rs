@@ -26,13 +26,21 @@ pub const MAX_IMAGE_BYTES: u64 = 256 << 20;
 #[derive(Default)]
 pub(crate) struct ImageSlots {
     pub images: Vec<usize>,
+    /// Per slot: whether a MASK/BLEND material reads its alpha.
+    pub keep_alpha: Vec<bool>,
     slot_of: HashMap<usize, u32>,
 }
 
 impl ImageSlots {
+    /// Keeps the alpha channel of the image in `slot` when decoding it.
+    pub fn keep_alpha(&mut self, slot: u32) {
+        self.keep_alpha[slot as usize] = true;
+    }
+
     fn slot(&mut self, image: usize) -> u32 {
         *self.slot_of.entry(image).or_insert_with(|| {
             self.images.push(image);
+            self.keep_alpha.push(false);
             (self.images.len() - 1) as u32
         })
     }
@@ -105,12 +113,19 @@ pub(crate) fn decode_all(
     base: &Path,
     slots: &ImageSlots,
 ) -> Vec<Result<Texture, String>> {
-    slots.images.par_iter().map(|&i| decode_image(root, buffers, base, i)).collect()
+    slots.images.par_iter().zip(&slots.keep_alpha).map(|(&i, &a)| decode_image(root, buffers, base, i, a)).collect()
 }
 
 /// One glTF image as 8-bit RGB: 16-bit channels are rounded to 8 bits,
-/// grey is replicated, palettes are expanded and alpha is dropped.
-fn decode_image(root: &Root, buffers: &Buffers<'_>, base: &Path, index: usize) -> Result<Texture, String> {
+/// grey is replicated, palettes are expanded; alpha is kept (as 8 bits)
+/// when `keep_alpha` and the image has it, else dropped.
+fn decode_image(
+    root: &Root,
+    buffers: &Buffers<'_>,
+    base: &Path,
+    index: usize,
+    keep_alpha: bool,
+) -> Result<Texture, String> {
     let image = root.images.get(index).ok_or_else(|| format!("image {index} does not exist"))?;
     let name = match (&image.name, &image.uri) {
         (Some(n), _) => n.clone(),
@@ -143,16 +158,22 @@ fn decode_image(root: &Root, buffers: &Buffers<'_>, base: &Path, index: usize) -
         Some("image/jpeg") => Some(ImageFormat::Jpeg),
         _ => None,
     };
-    let pixels = decode_rgb8(&bytes, format).map_err(|e| format!("{label}: {e}"))?;
-    let (width, height) = pixels.dimensions();
-    let texels = pixels.into_raw().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-    Ok(Texture { name, width, height, texels })
+    let image = decode(&bytes, format).map_err(|e| format!("{label}: {e}"))?;
+    let (width, height) = (image.width(), image.height());
+    if keep_alpha && image.color().has_alpha() {
+        let rgba = image.into_rgba8().into_raw();
+        let texels = rgba.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect();
+        let alpha = rgba.chunks_exact(4).map(|c| c[3]).collect();
+        return Ok(Texture { name, width, height, texels, alpha });
+    }
+    let texels = image.into_rgb8().into_raw().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    Ok(Texture { name, width, height, texels, alpha: Vec::new() })
 }
 
 /// Decodes PNG or JPEG bytes (the content decides when the MIME type is
 /// absent or wrong), refusing absurd sizes from the header before any
 /// pixel is decoded.
-fn decode_rgb8(bytes: &[u8], hint: Option<ImageFormat>) -> Result<image::RgbImage, String> {
+fn decode(bytes: &[u8], hint: Option<ImageFormat>) -> Result<DynamicImage, String> {
     let mut reader = ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| e.to_string())?;
     if reader.format().is_none() {
         match hint {
@@ -176,8 +197,7 @@ fn decode_rgb8(bytes: &[u8], hint: Option<ImageFormat>) -> Result<image::RgbImag
     if w == 0 || h == 0 {
         return Err("the image has no pixels".into());
     }
-    let image = DynamicImage::from_decoder(decoder).map_err(|e| format!("cannot decode: {e}"))?;
-    Ok(image.into_rgb8())
+    DynamicImage::from_decoder(decoder).map_err(|e| format!("cannot decode: {e}"))
 }
 
 #[cfg(test)]
