@@ -1,16 +1,20 @@
-//! `strahl render`: flags → checked job → load → BVH → render → write.
+//! `strahl render`: flags → checked jobs (one per frame) → load → BVH →
+//! render → write; the BVH is kept from frame to frame while the geometry
+//! does not move.
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use glam::Vec3;
-use strahl_accel::BuildQuality;
-use strahl_shade::{RenderSettings, render};
+use strahl_accel::{BuildQuality, Bvh};
+use strahl_shade::render;
 
-use crate::output::{self, PngTransform};
+use crate::frames::{self, FrameRange};
+use crate::image_args::ImageArgs;
+use crate::output::{self, Output, PngTransform};
 use crate::progress::Progress;
-use crate::scene_args::SceneArgs;
-use crate::settings::{self, TextureDecodeArg, WriteOptions};
+use crate::scene_args::{self, SceneArgs};
+use crate::settings::{self, WriteOptions};
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
@@ -22,29 +26,8 @@ pub struct RenderArgs {
     #[arg(short = 'o', long = "output", value_name = "FILE", required = true)]
     pub outputs: Vec<PathBuf>,
 
-    /// Image width in pixels (default 800, or from --height and the camera's aspectRatio).
-    #[arg(long, value_name = "W", value_parser = clap::value_parser!(u32).range(1..=settings::MAX_SIDE as i64))]
-    pub width: Option<u32>,
-
-    /// Image height in pixels (default: width / the camera's aspectRatio, else width · 3/4).
-    #[arg(long, value_name = "H", value_parser = clap::value_parser!(u32).range(1..=settings::MAX_SIDE as i64))]
-    pub height: Option<u32>,
-
-    /// Samples per pixel: 1 traces the pixel center; N > 1 averages N stratified, jittered samples.
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65_536))]
-    pub spp: u32,
-
-    /// Global ambient intensity, linear RGB, added to the lights' ambient.
-    #[arg(long, value_name = "R,G,B", value_parser = settings::parse_color, default_value = "0,0,0")]
-    pub ambient: Vec3,
-
-    /// Color of rays that hit nothing, linear RGB.
-    #[arg(long, value_name = "R,G,B", value_parser = settings::parse_color, default_value = "0,0,0")]
-    pub background: Vec3,
-
-    /// How base color texels are decoded: srgb (glTF's rule) or raw (value / 255).
-    #[arg(long, value_enum, default_value_t = TextureDecodeArg::Srgb)]
-    pub texture_decode: TextureDecodeArg,
+    #[command(flatten)]
+    pub image: ImageArgs,
 
     /// Write EXR as 16-bit half floats instead of 32-bit floats.
     #[arg(long)]
@@ -61,66 +44,155 @@ pub struct RenderArgs {
     /// Print nothing but errors: no progress bar, warnings or summary.
     #[arg(short, long)]
     pub quiet: bool,
+
+    /// Render frames A to B (every STEP-th), reading the file once; a run of
+    /// # in each output name becomes the frame number (shot_####.exr).
+    #[arg(long, value_name = "A-B[:STEP]", value_parser = frames::parse_frame_range, conflicts_with_all = ["frame", "time"])]
+    pub frames: Option<FrameRange>,
+
+    /// Skip a frame (or the image) whose output files all exist already.
+    #[arg(long)]
+    pub skip_existing: bool,
+}
+
+/// One image to render: the frame (with `--frame`/`--frames`), its time and
+/// its output files (`#` runs replaced).
+struct Job {
+    frame: Option<u32>,
+    time: Option<f32>,
+    outputs: Vec<Output>,
+}
+
+/// The jobs the flags ask for, every output checked, in frame order.
+fn plan(args: &RenderArgs) -> anyhow::Result<Vec<Job>> {
+    args.scene.check_animation(args.frames.is_some())?;
+    let frames = match (args.frames, args.scene.frame) {
+        (Some(range), _) => Some(range.frames()),
+        (None, Some(n)) => Some(vec![n]),
+        (None, None) => None,
+    };
+    let Some(frames) = frames else {
+        let outputs = settings::check_outputs(&args.outputs)?;
+        return Ok(vec![Job { frame: None, time: args.scene.time, outputs }]);
+    };
+    if frames.len() > 1
+        && let Some(plain) = args.outputs.iter().find(|p| !frames::has_frame_marker(p))
+    {
+        return Err(settings::usage(format!(
+            "{}: {} frames need a run of # in the output name for the frame number (e.g. shot_####.exr)",
+            plain.display(),
+            frames.len()
+        )));
+    }
+    let mut seen = std::collections::HashMap::new();
+    let mut jobs = Vec::with_capacity(frames.len());
+    for n in frames {
+        let paths: Vec<PathBuf> = args.outputs.iter().map(|p| frames::frame_path(p, n)).collect();
+        let outputs = settings::check_outputs(&paths)?;
+        for o in &outputs {
+            if let Some(other) = seen.insert(o.path.clone(), n) {
+                return Err(settings::usage(format!(
+                    "{}: frames {other} and {n} would both be written to this file",
+                    o.path.display()
+                )));
+            }
+        }
+        jobs.push(Job { frame: Some(n), time: Some(scene_args::frame_time(n, args.scene.fps)), outputs });
+    }
+    Ok(jobs)
+}
+
+fn all_exist(job: &Job) -> bool {
+    job.outputs.iter().all(|o| o.path.is_file())
 }
 
 pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
-    let outputs = settings::check_outputs(&args.outputs)?;
+    let jobs = plan(args)?;
     let write_options = WriteOptions { half: args.half, png_transform: args.png_transform };
     crate::interrupt::install();
     if let Some(n) = args.threads {
         // Fails only when a pool already exists (never, in this process).
         let _ = rayon::ThreadPoolBuilder::new().num_threads(n as usize).build_global();
     }
-
-    let start = Instant::now();
-    let scene = strahl_scene::load(&args.scene.scene_file, &args.scene.load_options())?;
-    let load_time = start.elapsed();
-    if !args.quiet {
-        for w in &scene.warnings {
-            eprintln!("strahl: warning: {w}");
+    if args.skip_existing && jobs.iter().all(all_exist) {
+        if !args.quiet {
+            eprintln!(
+                "strahl: every output of the {} image(s) exists already (--skip-existing); nothing to render",
+                jobs.len()
+            );
         }
+        return Ok(ExitCode::SUCCESS);
     }
-    let (width, height) = settings::image_size(args.width, args.height, scene.active_camera())?;
-    settings::check_framebuffer(width, height, args.scene.max_memory())?;
 
-    let start = Instant::now();
-    let bvh = strahl_shade::build_bvh(&scene, BuildQuality::default());
-    let build_time = start.elapsed();
+    // The file is read once, however many frames are rendered.
+    let file = strahl_scene::SceneFile::read(&args.scene.scene_file)?;
+    let mut options = args.scene.load_options();
+    let mut warned = std::collections::HashSet::new();
+    // The BVH of the last frame, kept while the geometry does not move.
+    let mut cached: Option<(Vec<[Vec3; 3]>, Bvh)> = None;
+    let several = jobs.len() > 1;
+    for job in &jobs {
+        if args.skip_existing && all_exist(job) {
+            if !args.quiet {
+                eprintln!("strahl: {}: exists, skipped (--skip-existing)", job.outputs[0].path.display());
+            }
+            continue;
+        }
+        options.time = job.time;
+        let start = Instant::now();
+        let scene = file.load(&options)?;
+        let load_time = start.elapsed();
+        if !args.quiet {
+            for w in &scene.warnings {
+                if warned.insert(w.clone()) {
+                    eprintln!("strahl: warning: {w}");
+                }
+            }
+        }
+        let render_settings = args.image.render_settings(scene.active_camera())?;
+        let (width, height) = (render_settings.width, render_settings.height);
+        settings::check_framebuffer(width, height, args.scene.max_memory())?;
 
-    let render_settings = RenderSettings {
-        width,
-        height,
-        spp: args.spp,
-        ambient: args.ambient,
-        background: args.background,
-        texture_decode: args.texture_decode.into(),
-    };
-    let progress = Progress::new(height as usize, args.quiet);
-    let start = Instant::now();
-    let (film, rays) = render(&scene, &bvh, &render_settings, &|done, _| progress.rows_done(done));
-    let render_time = start.elapsed();
-    progress.finish();
+        let start = Instant::now();
+        let reuse = cached.as_ref().is_some_and(|(positions, _)| *positions == scene.positions);
+        if !reuse {
+            // Triangles of MASK/BLEND materials flagged for the any-hit path.
+            let bvh = strahl_shade::build_bvh(&scene, BuildQuality::default());
+            let positions = if several { scene.positions.clone() } else { Vec::new() };
+            cached = Some((positions, bvh));
+        }
+        let Some((_, bvh)) = cached.as_ref() else { unreachable!("set above") };
+        let build_time = start.elapsed();
 
-    let start = Instant::now();
-    for out in &outputs {
-        output::write(&film, out, &write_options)?;
-    }
-    let write_time = start.elapsed();
+        let progress = Progress::new(height as usize, args.quiet);
+        let start = Instant::now();
+        let (film, rays) = render(&scene, bvh, &render_settings, &|done, _| progress.rows_done(done));
+        let render_time = start.elapsed();
+        progress.finish();
 
-    if !args.quiet {
-        let total_rays = (rays.camera + rays.shadow) as f64;
-        let files: Vec<String> = outputs.iter().map(|o| o.path.display().to_string()).collect();
-        eprintln!(
-            "strahl: {width}×{height} at {} spp, {} triangles: load {:.2} s, BVH {:.2} s, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
-            args.spp,
-            scene.triangle_count(),
-            load_time.as_secs_f64(),
-            build_time.as_secs_f64(),
-            render_time.as_secs_f64(),
-            total_rays / render_time.as_secs_f64().max(1e-9) / 1e6,
-            write_time.as_secs_f64(),
-            files.join(", ")
-        );
+        let start = Instant::now();
+        for out in &job.outputs {
+            output::write(&film, out, &write_options)?;
+        }
+        let write_time = start.elapsed();
+
+        if !args.quiet {
+            let total_rays = (rays.camera + rays.shadow) as f64;
+            let files: Vec<String> = job.outputs.iter().map(|o| o.path.display().to_string()).collect();
+            let frame = job.frame.map_or(String::new(), |n| format!("frame {n}: "));
+            let bvh_note = if reuse { " (reused: geometry unchanged)" } else { "" };
+            eprintln!(
+                "strahl: {frame}{width}×{height} at {} spp, {} triangles: load {:.2} s, BVH {:.2} s{bvh_note}, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
+                render_settings.spp,
+                scene.triangle_count(),
+                load_time.as_secs_f64(),
+                build_time.as_secs_f64(),
+                render_time.as_secs_f64(),
+                total_rays / render_time.as_secs_f64().max(1e-9) / 1e6,
+                write_time.as_secs_f64(),
+                files.join(", ")
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -27,4 +27,4 @@ pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_wi
 pub use render::{RayCounts, Renderer, build_bvh, render};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
-pub use texture_sample::{TexelDecode, sample_alpha, srgb_to_linear};
+pub use texture_sample::{TexelDecode, sample_alpha};

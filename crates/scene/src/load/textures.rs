@@ -3,7 +3,6 @@
 //! [`Texture`]s.
 use std::collections::HashMap;
 use std::io::Cursor;
-use std::path::Path;
 
 use glam::{Affine2, Mat2, Vec2};
 use gltf::json::Root;
@@ -110,10 +109,10 @@ fn map_sampler(s: &gltf::json::texture::Sampler) -> Sampler {
 pub(crate) fn decode_all(
     root: &Root,
     buffers: &Buffers<'_>,
-    base: &Path,
+    files: &uri::Files,
     slots: &ImageSlots,
 ) -> Vec<Result<Texture, String>> {
-    slots.images.par_iter().zip(&slots.keep_alpha).map(|(&i, &a)| decode_image(root, buffers, base, i, a)).collect()
+    slots.images.par_iter().zip(&slots.keep_alpha).map(|(&i, &a)| decode_image(root, buffers, files, i, a)).collect()
 }
 
 /// One glTF image as 8-bit RGB: 16-bit channels are rounded to 8 bits,
@@ -122,7 +121,7 @@ pub(crate) fn decode_all(
 fn decode_image(
     root: &Root,
     buffers: &Buffers<'_>,
-    base: &Path,
+    files: &uri::Files,
     index: usize,
     keep_alpha: bool,
 ) -> Result<Texture, String> {
@@ -134,7 +133,7 @@ fn decode_image(
     };
     let label = format!("image {index} '{name}'");
     let bytes: std::borrow::Cow<'_, [u8]> = match (&image.uri, &image.buffer_view) {
-        (Some(u), _) => uri::read(u, base).map_err(|e| format!("{label}: {e}"))?.into(),
+        (Some(u), _) => files.read(u).map_err(|e| format!("{label}: {e}"))?.into(),
         (None, Some(v)) => {
             let view = root
                 .buffer_views
