@@ -56,6 +56,36 @@ impl Avx2 {
         // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { occluded_tf(self, tree, r, t_max, stack) }
     }
+
+    /// Filtered closest hit (see `traverse::closest_filtered`) through the
+    /// AVX2 kernel.
+    pub(crate) fn closest_filtered(
+        self,
+        tree: Tree,
+        flags: &[u8],
+        r: &RayPrep,
+        t_max: f32,
+        stack: &mut Stack,
+        accept: &mut impl FnMut(usize, LaneHit) -> bool,
+    ) -> Option<(usize, LaneHit)> {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { closest_filtered_tf(self, tree, flags, r, t_max, stack, accept) }
+    }
+
+    /// Filtered occlusion (see `traverse::occluded_filtered`) through the
+    /// AVX2 kernel.
+    pub(crate) fn occluded_filtered(
+        self,
+        tree: Tree,
+        flags: &[u8],
+        r: &RayPrep,
+        t_max: f32,
+        stack: &mut Stack,
+        blocks: &mut impl FnMut(usize, LaneHit) -> bool,
+    ) -> bool {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { occluded_filtered_tf(self, tree, flags, r, t_max, stack, blocks) }
+    }
 }
 
 impl Kernel for Avx2 {
@@ -110,6 +140,32 @@ fn closest_pair_tf(
 #[target_feature(enable = "avx2,fma")]
 fn occluded_tf(k: Avx2, tree: Tree, r: &RayPrep, t_max: f32, stack: &mut Stack) -> bool {
     traverse::occluded(k, tree, r, t_max, stack)
+}
+
+#[target_feature(enable = "avx2,fma")]
+fn closest_filtered_tf(
+    k: Avx2,
+    tree: Tree,
+    flags: &[u8],
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+    accept: &mut impl FnMut(usize, LaneHit) -> bool,
+) -> Option<(usize, LaneHit)> {
+    traverse::closest_filtered(k, tree, flags, r, t_max, stack, accept)
+}
+
+#[target_feature(enable = "avx2,fma")]
+fn occluded_filtered_tf(
+    k: Avx2,
+    tree: Tree,
+    flags: &[u8],
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+    blocks: &mut impl FnMut(usize, LaneHit) -> bool,
+) -> bool {
+    traverse::occluded_filtered(k, tree, flags, r, t_max, stack, blocks)
 }
 
 /// 8 quantized planes as floats.

@@ -265,6 +265,20 @@ impl NearFirst {
     /// Visits one node and picks the next; false once the walk is over.
     #[inline(always)]
     fn step<K: Kernel>(&mut self, k: K, tree: Tree, r: &RayPrep, stack: &mut Stack) -> bool {
+        self.step_with(k, tree, r, stack, &mut |block, lanes, limit| k.closest(&tree.blocks[block], lanes, r, limit))
+    }
+
+    /// [`NearFirst::step`] with the leaf test given: `leaf(block, lanes,
+    /// limit)` answers the closest hit it accepts among those lanes.
+    #[inline(always)]
+    fn step_with<K: Kernel>(
+        &mut self,
+        k: K,
+        tree: Tree,
+        r: &RayPrep,
+        stack: &mut Stack,
+        leaf: &mut impl FnMut(usize, u32, f32) -> Option<(usize, LaneHit)>,
+    ) -> bool {
         if !self.live {
             return false;
         }
@@ -278,7 +292,7 @@ impl NearFirst {
             slot_mask &= !(((1 << LANES) - 1) << shift);
             let block = (node.slot_base / LANES as u32 + block) as usize;
             let limit = block_limit(self.t_max, &self.best);
-            if let Some((lane, h)) = k.closest(&tree.blocks[block], lanes, r, limit)
+            if let Some((lane, h)) = leaf(block, lanes, limit)
                 && nearer(h.t, block * LANES + lane, &self.best)
             {
                 self.best = Some((block * LANES + lane, h));
@@ -360,6 +374,79 @@ pub(crate) fn occluded_below<K: Kernel>(
         } else {
             Some(t)
         }
+    });
+    hit
+}
+
+/// [`closest_near_first`] that asks `accept(slot, hit)` about every
+/// candidate hit on a lane flagged in `flags` (one 4-bit lane mask per
+/// block) and skips the rejected ones: the nearest accepted hit. Unflagged
+/// lanes are never asked about. `accept` may be called for hits that a
+/// nearer one later replaces, at most once per slot.
+#[inline(always)]
+pub(crate) fn closest_filtered<K: Kernel>(
+    k: K,
+    tree: Tree,
+    flags: &[u8],
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+    accept: &mut impl FnMut(usize, LaneHit) -> bool,
+) -> Option<(usize, LaneHit)> {
+    let mut walk = NearFirst::new(tree, t_max);
+    let mut leaf = |block: usize, lanes: u32, t: f32| {
+        let b = &tree.blocks[block];
+        let flagged = flags[block] as u32 & lanes;
+        if flagged == 0 {
+            return k.closest(b, lanes, r, t);
+        }
+        let mut lanes = lanes;
+        while lanes != 0 {
+            let (lane, h) = k.closest(b, lanes, r, t)?;
+            if flagged & (1 << lane) == 0 || accept(block * LANES + lane, h) {
+                return Some((lane, h));
+            }
+            lanes &= !(1 << lane);
+        }
+        None
+    };
+    while walk.step_with(k, tree, r, stack, &mut leaf) {}
+    walk.best
+}
+
+/// [`occluded`] that asks `blocks(slot, hit)` about every hit with
+/// 0 < t < `t_max` on a lane flagged in `flags`, in no particular order,
+/// each slot at most once; an unflagged hit, or a flagged one it answers
+/// `true` for, ends the walk as occluded.
+#[inline(always)]
+pub(crate) fn occluded_filtered<K: Kernel>(
+    k: K,
+    tree: Tree,
+    flags: &[u8],
+    r: &RayPrep,
+    t_max: f32,
+    stack: &mut Stack,
+    blocks: &mut impl FnMut(usize, LaneHit) -> bool,
+) -> bool {
+    let mut hit = false;
+    walk(k, tree, 0, r, t_max, stack, |block, lanes, t| {
+        let b = &tree.blocks[block];
+        let flagged = flags[block] as u32 & lanes;
+        let opaque = lanes & !flagged;
+        if opaque != 0 && k.any(b, opaque, r, t) {
+            hit = true;
+            return None;
+        }
+        let mut rest = flagged;
+        while rest != 0 {
+            let Some((lane, h)) = k.closest(b, rest, r, t) else { break };
+            rest &= !(1 << lane);
+            if blocks(block * LANES + lane, h) {
+                hit = true;
+                return None;
+            }
+        }
+        Some(t)
     });
     hit
 }

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use glam::Vec3;
-use strahl_accel::Bvh;
+use strahl_accel::{BuildQuality, Bvh};
 use strahl_shade::render_rows;
 
 use crate::frames::{self, FrameRange};
@@ -169,7 +169,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         let start = Instant::now();
         let reuse = cached.as_ref().is_some_and(|(positions, _)| *positions == scene.positions);
         if !reuse {
-            let bvh = Bvh::build(&scene.positions);
+            // Triangles of MASK/BLEND materials flagged for the any-hit path.
+            let bvh = strahl_shade::build_bvh(&scene, BuildQuality::default());
             let positions = if several { scene.positions.clone() } else { Vec::new() };
             cached = Some((positions, bvh));
         }

@@ -157,7 +157,7 @@ mod tests {
     #[test]
     fn decode_matches_the_renderer() {
         let table = strahl_shade::TexelDecode::new(TextureDecode::Srgb);
-        let tex = Texture { name: "t".into(), width: 1, height: 1, texels: vec![[200, 10, 0]] };
+        let tex = Texture { name: "t".into(), width: 1, height: 1, texels: vec![[200, 10, 0]], alpha: Vec::new() };
         let r =
             strahl_scene::TextureRef { texture: 0, sampler: Default::default(), transform: glam::Affine2::IDENTITY };
         let v = table.sample(&tex, &r, glam::Vec2::splat(0.5));
@@ -168,7 +168,13 @@ mod tests {
 
     #[test]
     fn mirrored_unroll_reads_back_mirrored() {
-        let tex = Texture { name: "t".into(), width: 2, height: 1, texels: vec![[255, 0, 0], [0, 255, 0]] };
+        let tex = Texture {
+            name: "t".into(),
+            width: 2,
+            height: 1,
+            texels: vec![[255, 0, 0], [0, 255, 0]],
+            alpha: Vec::new(),
+        };
         let bytes =
             bake(&tex, TextureDecode::Raw, Vec3::ONE, Unroll { s: AxisUnroll::Mirror, t: AxisUnroll::None }).unwrap();
         let path = std::env::temp_dir().join(format!("strahl-export-bake-{}.exr", std::process::id()));

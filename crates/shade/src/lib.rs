@@ -11,6 +11,7 @@
 //!   samples are seeded from the pixel's coordinates, and each pixel is
 //!   computed by exactly one thread.
 
+mod alpha;
 mod camera_rays;
 mod film;
 mod lighting;
@@ -20,10 +21,11 @@ mod sampling;
 mod settings;
 mod texture_sample;
 
+pub use alpha::{MAX_LAYERS, alpha_at};
 pub use camera_rays::CameraRays;
 pub use film::Film;
 pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_window, spot_falloff};
-pub use render::{RayCounts, RowPath, render, render_rows, render_with, scratch_bytes_per_thread};
+pub use render::{RayCounts, RowPath, build_bvh, render, render_rows, render_with, scratch_bytes_per_thread};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
-pub use texture_sample::TexelDecode;
+pub use texture_sample::{TexelDecode, sample_alpha};

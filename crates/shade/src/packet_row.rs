@@ -14,11 +14,11 @@ use strahl_scene::Scene;
 use crate::render::{CHUNK_RAYS, PixelSum, Renderer, Surface};
 
 /// Whether the packet renderer serves `scene`: it uses only the plain
-/// closest-hit and shadow queries of one BVH over opaque triangles, which
-/// is every scene the loader makes today. (A scene with non-opaque
-/// materials or instances must make this false.)
-pub(crate) fn suits(_scene: &Scene) -> bool {
-    true
+/// closest-hit and shadow queries of one BVH over opaque triangles, and
+/// Phong-lit materials (MASK/BLEND and unlit materials take the plain row
+/// renderer).
+pub(crate) fn suits(scene: &Scene) -> bool {
+    !scene.has_non_opaque() && !scene.materials.iter().any(|m| m.model == strahl_scene::MaterialModel::Unlit)
 }
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows

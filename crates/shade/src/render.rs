@@ -5,15 +5,18 @@
 //! scratch is bounded whatever the width and sample count
 //! ([`scratch_bytes_per_thread`]). Two row renderers share the shading
 //! steps below: the plain one here (any scene), and the packet one in
-//! `packet_row.rs` for the scenes [`RowPath::choose`] gives it.
+//! `packet_row.rs` for the scenes [`RowPath::choose`] gives it. Scenes
+//! with MASK or BLEND materials trace each camera sample through its
+//! layers and each shadow ray through what it crosses (contract, Alpha).
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use strahl_accel::{Bvh, Hit, Ray, offset_ray_origin};
-use strahl_scene::{Lightsource, Phong, Scene};
+use strahl_accel::{BuildQuality, Bvh, Hit, Ray, offset_ray_origin};
+use strahl_scene::{AlphaMode, Lightsource, MaterialModel, Phong, Scene};
 
+use crate::alpha::{self, MAX_LAYERS};
 use crate::lighting::{LightSample, light_factor, phong_terms};
 use crate::packet_row::PacketScratch;
 use crate::sampling::PixelSampler;
@@ -46,6 +49,12 @@ impl RowPath {
     pub fn choose(scene: &Scene) -> RowPath {
         if crate::packet_row::suits(scene) { RowPath::Packets } else { RowPath::Single }
     }
+}
+
+/// The BVH a render of `scene` needs: triangles of MASK and BLEND
+/// materials flagged, so that the filtered queries ask about their α.
+pub fn build_bvh(scene: &Scene, quality: BuildQuality) -> Bvh {
+    Bvh::build_flagged(&scene.positions, quality, &scene.non_opaque_triangles())
 }
 
 /// Bytes of scratch each rendering thread holds (both row renderers'
@@ -145,6 +154,11 @@ pub(crate) struct Renderer<'a> {
     emissive_decode: TexelDecode,
     /// Σ over all lights of their ambient intensity, plus `--ambient`.
     ambient_intensity: Vec3,
+    /// Whether any material is MASK or BLEND: then every ray takes the
+    /// filtered (any-hit) path, else the plain one.
+    non_opaque: bool,
+    /// Whether any material is BLEND (shadow rays then walk the layers).
+    blend: bool,
 }
 
 /// A hit point with what its lights need (Shading steps 1–2 done).
@@ -202,6 +216,8 @@ impl<'a> Renderer<'a> {
             base_decode: TexelDecode::new(settings.texture_decode),
             emissive_decode: TexelDecode::new(TextureDecode::Srgb),
             ambient_intensity,
+            non_opaque: scene.has_non_opaque(),
+            blend: scene.has_blend(),
         }
     }
 
@@ -228,6 +244,9 @@ impl<'a> Renderer<'a> {
     /// batch (the BVH interleaves them in pairs), then shaded sample by
     /// sample in order.
     fn row(&self, j: u32, row: &mut [[f32; 4]], scratch: &mut RowScratch, shadow_rays: &mut u64) {
+        if self.non_opaque {
+            return self.row_with_alpha(j, row, shadow_rays);
+        }
         let spp = self.spp();
         let total = row.len() * spp;
         let mut pixel = PixelSum::default();
@@ -249,17 +268,136 @@ impl<'a> Renderer<'a> {
         }
     }
 
+    /// [`Renderer::row`] for scenes with MASK or BLEND materials: each
+    /// sample traced on its own through its layers.
+    fn row_with_alpha(&self, j: u32, row: &mut [[f32; 4]], shadow_rays: &mut u64) {
+        let spp = self.spp();
+        for (i, px) in row.iter_mut().enumerate() {
+            let (mut sum, mut coverage) = (Vec3::ZERO, 0.0f32);
+            for s in 0..spp as u32 {
+                let (u, v) = self.sampler.offset(i as u32, j, s);
+                let (c, a) = self.trace_layers(&self.camera.ray(i as u32, j, u, v), shadow_rays);
+                sum += c;
+                coverage += a;
+            }
+            let c = sum / spp as f32;
+            *px = [c.x, c.y, c.z, coverage / spp as f32];
+        }
+    }
+
+    /// A camera ray through MASK holes and BLEND layers (contract, Alpha):
+    /// the composited color and the sample's alpha (1 where it ends on an
+    /// OPAQUE or kept MASK hit, else 1 − Π(1 − α_k)). Each next layer is
+    /// found from a new origin just past the last one's plane, so a layer
+    /// is never composited twice (not even where two of its triangles
+    /// share the edge the ray meets).
+    pub fn trace_layers(&self, ray: &Ray, shadow_rays: &mut u64) -> (Vec3, f32) {
+        let scene = self.scene;
+        let (mut color, mut transmit) = (Vec3::ZERO, 1.0f32);
+        let mut segment = *ray;
+        for layer in 0..MAX_LAYERS {
+            let Some(hit) =
+                self.bvh.closest_hit_filtered(&segment, f32::INFINITY, &mut |h| alpha::mask_accepts(scene, &h))
+            else {
+                return (color + transmit * self.settings.background, 1.0 - transmit);
+            };
+            let shaded = self.shade(&segment, &hit, shadow_rays);
+            if !alpha::is_blend(scene, hit.triangle) || layer + 1 == MAX_LAYERS {
+                return (color + transmit * shaded, 1.0);
+            }
+            let a = alpha::alpha_at(scene, &hit);
+            color += transmit * a * shaded;
+            transmit *= 1.0 - a;
+            let (p, geometric) = hit_point(scene, &hit);
+            let away = if geometric.dot(segment.direction) >= 0.0 { geometric } else { -geometric };
+            segment.origin = offset_ray_origin(p, away);
+        }
+        unreachable!("the last layer returns")
+    }
+
     fn shade(&self, ray: &Ray, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
         let s = self.surface(ray, hit);
+        if let Some(color) = self.unlit(&s) {
+            return color;
+        }
         let mut color = self.ambient(&s);
         for light in &self.scene.lights {
             let Some(term) = self.light_term(&s, light) else { continue };
             *shadow_rays += 1;
-            if !self.bvh.occluded(&term.shadow_ray, term.t_max) {
-                color += term.color;
+            if !self.non_opaque {
+                if !self.bvh.occluded(&term.shadow_ray, term.t_max) {
+                    color += term.color;
+                }
+            } else {
+                let transmit = self.transmittance(&term);
+                if transmit > 0.0 {
+                    color += transmit * term.color;
+                }
             }
         }
         self.finish(&s, color)
+    }
+
+    /// KHR_materials_unlit: I = b · COLOR_0 · T, with no light, shadow,
+    /// ambient or emission; `None` for a lit material.
+    fn unlit(&self, s: &Surface) -> Option<Vec3> {
+        let scene = self.scene;
+        let t = s.triangle as usize;
+        let material = &scene.materials[scene.material_ids[t] as usize];
+        if material.model != MaterialModel::Unlit {
+            return None;
+        }
+        let vertex_color = scene.colors.get(t).map_or(Vec3::ONE, |c| interpolate3(c, s.w));
+        let mut color = material.base_color * vertex_color;
+        if let Some(tex) = &material.texture {
+            let uv = scene.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
+            color *= self.base_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
+        }
+        Some(color)
+    }
+
+    /// Step 3 with alpha: the fraction of the light that reaches the
+    /// surface along `term`'s shadow ray. MASK hits below their cutoff let
+    /// it through, OPAQUE and kept MASK hits block it, and each BLEND
+    /// surface crossed multiplies it by 1 − α. With BLEND materials the
+    /// segment is walked surface by surface (each next search starts just
+    /// past the last surface's plane, so none is counted twice); without,
+    /// one any-hit query answers.
+    fn transmittance(&self, term: &LightTerm) -> f32 {
+        let scene = self.scene;
+        if !self.blend {
+            let blocked =
+                self.bvh.occluded_filtered(&term.shadow_ray, term.t_max, &mut |h| alpha::mask_blocks(scene, &h));
+            return if blocked { 0.0 } else { 1.0 };
+        }
+        // A finite light is aimed at (t = 1 is its position); a directional
+        // one keeps its direction.
+        let finite = term.t_max.is_finite();
+        let toward = term.shadow_ray.direction;
+        let target = term.shadow_ray.origin + term.shadow_ray.direction;
+        let mut ray = term.shadow_ray;
+        let mut transmit = 1.0f32;
+        for _ in 0..MAX_LAYERS {
+            let Some(hit) = self.bvh.closest_hit_filtered(&ray, term.t_max, &mut |h| alpha::mask_accepts(scene, &h))
+            else {
+                return transmit;
+            };
+            let material = &scene.materials[scene.material_ids[hit.triangle as usize] as usize];
+            if material.alpha_mode != AlphaMode::Blend {
+                return 0.0;
+            }
+            transmit *= 1.0 - alpha::alpha_at(scene, &hit);
+            if transmit <= 0.0 {
+                return 0.0;
+            }
+            let (q, ng) = hit_point(scene, &hit);
+            let side = if ng.dot(toward) >= 0.0 { ng } else { -ng };
+            ray.origin = offset_ray_origin(q, side);
+            if finite {
+                ray.direction = target - ray.origin;
+            }
+        }
+        0.0
     }
 
     /// Steps 1–2: the hit point, its normals (the interpolated one turned
@@ -349,6 +487,13 @@ fn shadow_ray(p: Vec3, geometric: Vec3, sample: &LightSample) -> (Ray, f32) {
         let target = p + sample.l * sample.distance;
         (Ray { origin, direction: target - origin }, 1.0)
     }
+}
+
+/// The hit point and the triangle's unit geometric normal (world space).
+fn hit_point(scene: &Scene, hit: &Hit) -> (Vec3, Vec3) {
+    let [v0, v1, v2] = scene.positions[hit.triangle as usize];
+    let p = v0 * (1.0 - hit.u - hit.v) + v1 * hit.u + v2 * hit.v;
+    (p, (v1 - v0).cross(v2 - v0).normalize_or_zero())
 }
 
 fn interpolate3(c: &[Vec3; 3], w: Vec3) -> Vec3 {
