@@ -7,7 +7,6 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::bail;
 use strahl_compare::{
     Bound, CompareOptions, DiffOptions, FlipParams, compare_files_with_images, edge_band, format_report,
 };
@@ -74,12 +73,6 @@ fn parse_bound(s: &str) -> Result<Bound, String> {
 
 /// Runs the comparison, prints the report, writes `--diff`.
 pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
-    if !(args.threshold.is_finite() && args.threshold >= 0.0) {
-        bail!("--threshold must be a number >= 0, not {}", args.threshold);
-    }
-    if let Some(ev) = args.exposure.filter(|ev| !ev.is_finite()) {
-        bail!("--exposure must be a finite number of stops, not {ev}");
-    }
     let options = CompareOptions {
         threshold: args.threshold,
         ignore_edges: args.ignore_edges,

@@ -161,6 +161,15 @@ pub fn compare(
     options: &CompareOptions,
 ) -> Result<CompareReport, CompareError> {
     check_same_size(test, reference, "test", "reference")?;
+    if !(options.threshold.is_finite() && options.threshold >= 0.0) {
+        return Err(CompareError::InvalidArgument(format!(
+            "--threshold must be a number >= 0, not {}",
+            options.threshold
+        )));
+    }
+    if let Some(ev) = options.exposure.filter(|ev| !ev.is_finite()) {
+        return Err(CompareError::InvalidArgument(format!("--exposure must be a finite number of stops, not {ev}")));
+    }
     if options.flip.is_none() && options.bounds.iter().any(|b| b.metric == MetricName::Flip) {
         return Err(CompareError::InvalidArgument("a bound on flip needs FLIP, which was switched off".into()));
     }

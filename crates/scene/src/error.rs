@@ -13,6 +13,10 @@ pub enum LoadError {
     /// cannot render.
     #[error("{path}: requires the glTF extension {extension}, which strahl does not support")]
     UnsupportedExtension { path: PathBuf, extension: String },
+    /// The scene would need more memory than `LoadOptions::max_memory`
+    /// allows (refused before its geometry is decoded).
+    #[error("{path}: {message}")]
+    OverMemoryLimit { path: PathBuf, message: String },
     /// Anything else: malformed data, a missing buffer or image, a value out
     /// of range, a camera that does not exist.
     #[error("{path}: {message}")]
@@ -25,6 +29,7 @@ impl LoadError {
         match self {
             LoadError::Io { path, .. }
             | LoadError::UnsupportedExtension { path, .. }
+            | LoadError::OverMemoryLimit { path, .. }
             | LoadError::Invalid { path, .. } => path,
         }
     }

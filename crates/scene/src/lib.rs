@@ -28,7 +28,8 @@ pub use extras::{LIGHT_KEYS, MATERIAL_KEYS};
 pub use light::{LUMINOUS_EFFICACY, LightKind, LightOverrides, LightUnits, Lightsource};
 pub use load::{
     AUTOMATIC_YFOV_DEGREES, BYTES_PER_TRIANGLE, CameraSelect, IGNORED_EXTENSIONS, LoadOptions, MAX_IMAGE_BYTES,
-    MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, automatic_camera, human_bytes, khr_texture_transform, load, load_bytes,
+    MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, automatic_camera, default_max_memory, human_bytes, khr_texture_transform,
+    load, load_bytes, parse_bytes,
 };
 pub use material::{Material, MaterialOverrides, Phong};
 pub use scene::{Scene, SceneStats};

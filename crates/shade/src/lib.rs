@@ -12,7 +12,9 @@
 //!   computed by exactly one thread.
 
 mod camera_rays;
+mod color;
 mod film;
+mod image_size;
 mod lighting;
 mod render;
 mod sampling;
@@ -20,9 +22,11 @@ mod settings;
 mod texture_sample;
 
 pub use camera_rays::CameraRays;
+pub use color::{check_color, parse_color};
 pub use film::Film;
+pub use image_size::{BYTES_PER_PIXEL, DEFAULT_ASPECT, DEFAULT_WIDTH, MAX_SIDE, check_framebuffer, image_size};
 pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_window, spot_falloff};
-pub use render::{RayCounts, Renderer, render};
+pub use render::{RayCounts, Renderer, render, render_cancellable};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
 pub use texture_sample::TexelDecode;

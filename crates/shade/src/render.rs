@@ -1,5 +1,5 @@
 //! The per-pixel loop and the shading of one hit (contract, Shading 1–9).
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -26,19 +26,41 @@ pub fn render(
     settings: &RenderSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> (Film, RayCounts) {
+    match render_cancellable(scene, bvh, settings, progress, &AtomicBool::new(false)) {
+        Some(done) => done,
+        None => unreachable!("nobody else holds the cancel flag"),
+    }
+}
+
+/// [`render`] that gives up when `cancel` becomes true (set from any
+/// thread): rows not yet started are skipped, and `None` comes back
+/// within about one row's time per worker.
+pub fn render_cancellable(
+    scene: &Scene,
+    bvh: &Bvh,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: &AtomicBool,
+) -> Option<(Film, RayCounts)> {
     let renderer = Renderer::new(scene, bvh, settings);
     let (w, h) = (settings.width as usize, settings.height as usize);
     let mut pixels = vec![[0.0f32; 4]; w * h];
     let rows_done = AtomicUsize::new(0);
     let shadow_rays = AtomicU64::new(0);
     pixels.par_chunks_mut(w).enumerate().for_each_init(RowScratch::default, |scratch, (j, row)| {
+        if cancel.load(Ordering::Relaxed) {
+            return;
+        }
         let mut shadow = 0;
         renderer.row(j as u32, row, scratch, &mut shadow);
         shadow_rays.fetch_add(shadow, Ordering::Relaxed);
         progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
     });
+    if cancel.load(Ordering::Relaxed) {
+        return None;
+    }
     let counts = RayCounts { camera: (w * h) as u64 * settings.spp as u64, shadow: shadow_rays.into_inner() };
-    (Film { width: settings.width, height: settings.height, pixels }, counts)
+    Some((Film { width: settings.width, height: settings.height, pixels }, counts))
 }
 
 /// A row's camera rays and their hits, reused from row to row by a thread.

@@ -18,7 +18,7 @@ mod warnings;
 
 use std::path::Path;
 
-pub use budget::{BYTES_PER_TRIANGLE, human_bytes};
+pub use budget::{BYTES_PER_TRIANGLE, default_max_memory, human_bytes, parse_bytes};
 pub use camera::{AUTOMATIC_YFOV_DEGREES, automatic_camera};
 pub use source::{IGNORED_EXTENSIONS, SUPPORTED_EXTENSIONS};
 pub use textures::{MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, khr_texture_transform};
@@ -74,11 +74,14 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
         let triangles = budget::triangles(root, &walked.draws);
         let need = triangles.saturating_mul(BYTES_PER_TRIANGLE);
         if need > limit {
-            return Err(fail(format!(
-                "the scene would need about {} for {triangles} triangles (counted from its accessors), more than the memory limit of {} (--max-memory)",
-                human_bytes(need),
-                human_bytes(limit)
-            )));
+            return Err(LoadError::OverMemoryLimit {
+                path: path.to_owned(),
+                message: format!(
+                    "the scene would need about {} for {triangles} triangles (counted from its accessors), more than the memory limit of {} (--max-memory)",
+                    human_bytes(need),
+                    human_bytes(limit)
+                ),
+            });
         }
     }
 
