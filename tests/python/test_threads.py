@@ -1,0 +1,60 @@
+"""The render releases the GIL, and Ctrl-C (KeyboardInterrupt) stops it."""
+import _thread
+import threading
+import time
+
+import pytest
+
+
+def test_python_threads_run_while_rendering(showcase):
+    count = 0
+    stop = threading.Event()
+
+    def spin():
+        nonlocal count
+        while not stop.is_set():
+            count += 1
+            time.sleep(0.001)
+
+    t = threading.Thread(target=spin)
+    t.start()
+    try:
+        time.sleep(0.05)
+        before = count
+        start = time.monotonic()
+        showcase.render(width=480, spp=8)
+        seconds = time.monotonic() - start
+        during = count - before
+    finally:
+        stop.set()
+        t.join()
+    # Holding the GIL would freeze the thread for the whole render (a
+    # handful of steps at most); released, it steps every ~1 ms.
+    assert seconds > 0.2, f"the render took only {seconds:.3f} s: too short to tell"
+    assert during >= 0.2 * seconds * 1000 * 0.1, (during, seconds)
+    assert during >= 20, (during, seconds)
+
+
+def test_keyboard_interrupt_stops_a_large_render(showcase):
+    started = threading.Event()
+    interrupted_at = []
+
+    def interrupt():
+        started.wait(30)
+        time.sleep(0.2)
+        interrupted_at.append(time.monotonic())
+        _thread.interrupt_main()
+
+    def progress(fraction):
+        started.set()
+
+    timer = threading.Thread(target=interrupt)
+    timer.start()
+    # 4000×3000 at 16 spp takes minutes on this machine; stopped, well under a second.
+    with pytest.raises(KeyboardInterrupt):
+        showcase.render(width=4000, height=3000, spp=16, progress=progress)
+    stopped_after = time.monotonic() - interrupted_at[0]
+    timer.join()
+    assert stopped_after < 2.0, f"the render went on for {stopped_after:.2f} s after Ctrl-C"
+    # The scene is still usable afterwards.
+    assert showcase.render(width=16).array.shape == (9, 16, 4)
