@@ -125,3 +125,18 @@ def test_an_exception_in_progress_stops_the_render(showcase):
         showcase.render(width=1200, spp=16, progress=progress)
     # The scene is still usable.
     assert showcase.render(width=16).array.shape == (9, 16, 4)
+
+
+@pytest.mark.parametrize(
+    "flags, load_kw, render_kw",
+    [
+        (["--texture-decode", "raw"], {"texture_decode": "raw"}, {}),
+        (["--light-units", "raw", "--background", "0.2,0.3,0.4"], {"light_units": "raw"}, {"background": "0.2,0.3,0.4"}),
+        (["--camera", "0", "--height", "30"], {"camera": 0}, {"height": 30}),
+    ],
+)
+def test_options_map_to_the_cli_flags(cli, tmp_path, flags, load_kw, render_kw):
+    cli("render", SHOWCASE, "--width", 48, *flags, "-q", "-o", tmp_path / "cli.exr")
+    kw = {"width": 48, **render_kw}
+    strahl.render(SHOWCASE, **load_kw, **kw).save(tmp_path / "py.exr")
+    assert (tmp_path / "py.exr").read_bytes() == (tmp_path / "cli.exr").read_bytes()

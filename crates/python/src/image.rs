@@ -2,6 +2,7 @@
 //! as EXR or PNG by strahl-image's writers, shown in a notebook as an sRGB
 //! PNG.
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
@@ -133,12 +134,16 @@ impl PyImage {
     }
 }
 
-/// A unique temporary name in the same directory (so the rename is atomic).
+/// A unique temporary name in the same directory (so the rename is atomic);
+/// unique per process and call, so that two threads saving to one path do
+/// not write into each other's file.
 fn temporary_beside(target: &Path) -> PathBuf {
+    static NEXT: AtomicU64 = AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
     let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    dir.join(format!(".{name}.strahl-tmp-{}", std::process::id()))
+    dir.join(format!(".{name}.strahl-tmp-{}-{n}", std::process::id()))
 }
