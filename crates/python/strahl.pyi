@@ -80,7 +80,7 @@ class Scene:
         aspectRatio, else 4:3). spp: samples per pixel (1..65536). ambient and
         background: linear RGB (default black). texture_decode: default the one
         given to load(). threads: worker threads (default one per core; the image
-        is the same for any number). time: only None for now (no animation support).
+        is the same for any number). time: only None here (the time is a load() option).
         progress(fraction) is called from the calling thread as rows finish.
 
         The GIL is released while rendering; KeyboardInterrupt stops the render.
@@ -96,6 +96,9 @@ def load(
     headlight: bool = True,
     texture_decode: Literal["srgb", "raw"] = "srgb",
     max_memory: Optional[_Size] = None,
+    time: Optional[float] = None,
+    animation: Optional[Union[int, str]] = None,
+    allow_paths: Sequence[_Path] = (),
 ) -> Scene:
     """Load a glTF 2.0 file (.gltf or .glb) and build its BVH (the GIL is released).
 
@@ -104,6 +107,9 @@ def load(
     KHR_lights_punctual intensities are read. headlight: add a light at the camera
     to a scene without lights. max_memory: bytes (int) or a size such as "512M";
     default three quarters of the machine's memory; also bounds render images.
+    time: apply the file's animations at this many seconds (default: nothing
+    animated); animation: only this one (index or name; needs time). allow_paths:
+    directories besides the file's own tree that buffers and images may come from.
 
     Raises LoadError (a ValueError) for a bad file, MemoryError when the scene would
     exceed max_memory, ValueError/TypeError for bad arguments."""
@@ -117,13 +123,15 @@ def render(
     headlight: bool = True,
     texture_decode: Literal["srgb", "raw"] = "srgb",
     max_memory: Optional[_Size] = None,
+    time: Optional[float] = None,
+    animation: Optional[Union[int, str]] = None,
+    allow_paths: Sequence[_Path] = (),
     width: Optional[int] = None,
     height: Optional[int] = None,
     spp: int = 1,
     ambient: Optional[_Color] = None,
     background: Optional[_Color] = None,
     threads: Optional[int] = None,
-    time: None = None,
     progress: Optional[Callable[[float], object]] = None,
 ) -> Image:
     """load(path, ...) then Scene.render(...) in one call."""

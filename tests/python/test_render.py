@@ -140,3 +140,16 @@ def test_options_map_to_the_cli_flags(cli, tmp_path, flags, load_kw, render_kw):
     kw = {"width": 48, **render_kw}
     strahl.render(SHOWCASE, **load_kw, **kw).save(tmp_path / "py.exr")
     assert (tmp_path / "py.exr").read_bytes() == (tmp_path / "cli.exr").read_bytes()
+
+
+ANIMATED = SHOWCASE.parent.parent / "tests" / "assets" / "06_parent-inverse-anim"
+
+
+def test_time_poses_the_animation_as_the_cli(cli, tmp_path):
+    scene_file = next(ANIMATED.glob("*.gl*"))
+    cli("render", scene_file, "--width", 48, "--time", "0.75", "-q", "-o", tmp_path / "cli.exr")
+    strahl.render(scene_file, width=48, time=0.75).save(tmp_path / "py.exr")
+    assert (tmp_path / "py.exr").read_bytes() == (tmp_path / "cli.exr").read_bytes()
+    static = strahl.render(scene_file, width=48)
+    posed = strahl.load(scene_file, time=0.75).render(width=48)
+    assert not np.array_equal(static.array, posed.array)  # the time changed the picture

@@ -4,7 +4,7 @@
 use glam::Vec3;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use strahl_scene::{CameraSelect, LightUnits};
+use strahl_scene::{AnimationSelect, CameraSelect, LightUnits};
 use strahl_shade::TextureDecode;
 
 use crate::errors::value_error;
@@ -89,4 +89,32 @@ pub fn color(name: &str, value: Option<&Bound<'_, PyAny>>) -> PyResult<Vec3> {
         return Err(value_error(format!("{name}: expected three numbers r,g,b, got {}", rgb.len())));
     };
     strahl_shade::check_color([r, g, b]).map_err(|e| value_error(format!("{name}: {e}")))
+}
+
+/// `time=`: seconds, finite (as `--time`); `None`: nothing animated.
+pub fn time(value: Option<f64>) -> PyResult<Option<f32>> {
+    match value {
+        Some(t) if !t.is_finite() => Err(value_error(format!("time: {t} is not a finite time in seconds"))),
+        t => Ok(t.map(|t| t as f32)),
+    }
+}
+
+/// `animation=`: an index into the file's animations or a name (a string of
+/// digits is an index, as for `--animation`); it needs a `time`.
+pub fn animation(value: Option<&Bound<'_, PyAny>>, has_time: bool) -> PyResult<Option<AnimationSelect>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else { return Ok(None) };
+    if !has_time {
+        return Err(value_error("animation needs a time: give time=T"));
+    }
+    if let Ok(s) = value.extract::<String>() {
+        return Ok(Some(match s.parse::<usize>() {
+            Ok(i) => AnimationSelect::Index(i),
+            Err(_) => AnimationSelect::Name(s),
+        }));
+    }
+    match value.extract::<i64>() {
+        Ok(i) if i >= 0 => Ok(Some(AnimationSelect::Index(i as usize))),
+        Ok(i) => Err(value_error(format!("animation index must be ≥ 0, not {i}"))),
+        Err(_) => Err(PyTypeError::new_err("animation must be an index (int) or a name (str)")),
+    }
 }

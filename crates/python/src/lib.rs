@@ -23,7 +23,7 @@ use crate::scene::{LoadArgs, PyScene, RenderArgs};
 
 /// Loads a glTF 2.0 file (.gltf or .glb) and builds its BVH.
 #[pyfunction]
-#[pyo3(signature = (path, *, scene=None, camera=None, light_units="photometric", headlight=true, texture_decode="srgb", max_memory=None))]
+#[pyo3(signature = (path, *, scene=None, camera=None, light_units="photometric", headlight=true, texture_decode="srgb", max_memory=None, time=None, animation=None, allow_paths=Vec::new()))]
 #[allow(clippy::too_many_arguments)]
 fn load(
     py: Python<'_>,
@@ -34,13 +34,18 @@ fn load(
     headlight: bool,
     texture_decode: &str,
     max_memory: Option<&Bound<'_, PyAny>>,
+    time: Option<f64>,
+    animation: Option<&Bound<'_, PyAny>>,
+    allow_paths: Vec<PathBuf>,
 ) -> PyResult<PyScene> {
-    scene::load(py, path, &LoadArgs { scene, camera, light_units, headlight, texture_decode, max_memory })
+    let a =
+        LoadArgs { scene, camera, light_units, headlight, texture_decode, max_memory, time, animation, allow_paths };
+    scene::load(py, path, &a)
 }
 
 /// `load(path, ...)` then `Scene.render(...)`, in one call.
 #[pyfunction]
-#[pyo3(name = "render", signature = (path, *, scene=None, camera=None, light_units="photometric", headlight=true, texture_decode="srgb", max_memory=None, width=None, height=None, spp=1, ambient=None, background=None, threads=None, time=None, progress=None))]
+#[pyo3(name = "render", signature = (path, *, scene=None, camera=None, light_units="photometric", headlight=true, texture_decode="srgb", max_memory=None, time=None, animation=None, allow_paths=Vec::new(), width=None, height=None, spp=1, ambient=None, background=None, threads=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn render_file(
     py: Python<'_>,
@@ -51,18 +56,21 @@ fn render_file(
     headlight: bool,
     texture_decode: &str,
     max_memory: Option<&Bound<'_, PyAny>>,
+    time: Option<f64>,
+    animation: Option<&Bound<'_, PyAny>>,
+    allow_paths: Vec<PathBuf>,
     width: Option<i64>,
     height: Option<i64>,
     spp: i64,
     ambient: Option<&Bound<'_, PyAny>>,
     background: Option<&Bound<'_, PyAny>>,
     threads: Option<i64>,
-    time: Option<&Bound<'_, PyAny>>,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyImage> {
-    let loaded =
-        scene::load(py, path, &LoadArgs { scene, camera, light_units, headlight, texture_decode, max_memory })?;
-    let a = RenderArgs { width, height, spp, ambient, background, texture_decode: None, threads, time, progress };
+    let a =
+        LoadArgs { scene, camera, light_units, headlight, texture_decode, max_memory, time, animation, allow_paths };
+    let loaded = scene::load(py, path, &a)?;
+    let a = RenderArgs { width, height, spp, ambient, background, texture_decode: None, threads, time: None, progress };
     scene::render_scene(py, loaded.loaded(), &a)
 }
 

@@ -30,6 +30,9 @@ pub struct LoadArgs<'a, 'py> {
     pub headlight: bool,
     pub texture_decode: &'a str,
     pub max_memory: Option<&'a Bound<'py, PyAny>>,
+    pub time: Option<f64>,
+    pub animation: Option<&'a Bound<'py, PyAny>>,
+    pub allow_paths: Vec<PathBuf>,
 }
 
 /// Checks the options, then loads the file and builds its BVH with the GIL
@@ -46,6 +49,9 @@ pub fn load(py: Python<'_>, path: PathBuf, a: &LoadArgs) -> PyResult<PyScene> {
         light_units: args::light_units(a.light_units)?,
         headlight: a.headlight,
         max_memory: Some(max_memory),
+        allow_paths: a.allow_paths.clone(),
+        time: args::time(a.time)?,
+        animation: args::animation(a.animation, a.time.is_some())?,
     };
     let texture_decode = args::texture_decode(a.texture_decode)?;
     let loaded = py.detach(|| {
@@ -154,7 +160,7 @@ pub fn render_scene(py: Python<'_>, loaded: &Loaded, a: &RenderArgs) -> PyResult
     let texture_decode = a.texture_decode.map(args::texture_decode).transpose()?.unwrap_or(loaded.texture_decode);
     if a.time.is_some_and(|t| !t.is_none()) {
         return Err(errors::value_error(
-            "time: this strahl cannot pose animations yet; only time=None (the file's static pose) is accepted",
+            "time: the animation time is chosen when loading: strahl.load(path, time=T) or strahl.render(path, time=T)",
         ));
     }
     if let Some(p) = a.progress.filter(|p| !p.is_none() && !p.is_callable()) {
