@@ -151,7 +151,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         }
         let render_settings = args.image.render_settings(scene.active_camera())?;
         let (width, height) = (render_settings.width, render_settings.height);
-        settings::check_framebuffer(width, height, args.scene.max_memory())?;
+        settings::check_framebuffer(width, height, rayon::current_num_threads(), args.scene.max_memory())?;
 
         let start = Instant::now();
         let reuse = cached.as_ref().is_some_and(|(positions, _)| *positions == scene.positions);

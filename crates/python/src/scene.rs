@@ -171,7 +171,8 @@ pub fn render_scene(py: Python<'_>, loaded: &Loaded, a: &RenderArgs) -> PyResult
     }
     let (width, height) =
         strahl_shade::image_size(width, height, loaded.scene.active_camera()).map_err(errors::value_error)?;
-    strahl_shade::check_framebuffer(width, height, loaded.max_memory)
+    let workers = threads.map_or_else(rayon::current_num_threads, |n| n as usize);
+    strahl_shade::check_framebuffer(width, height, workers, loaded.max_memory)
         .map_err(pyo3::exceptions::PyMemoryError::new_err)?;
     let settings = RenderSettings { width, height, spp, ambient, background, texture_decode };
     let progress = a.progress.filter(|p| !p.is_none());

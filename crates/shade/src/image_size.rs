@@ -35,10 +35,11 @@ pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> R
     Ok((w, h))
 }
 
-/// Refuses (a one-line message) an image whose buffers
-/// ([`BYTES_PER_PIXEL`] each pixel) would not fit in `max_memory` bytes.
-pub fn check_framebuffer(width: u32, height: u32, max_memory: u64) -> Result<(), String> {
-    let need = width as u64 * height as u64 * BYTES_PER_PIXEL;
+/// Refuses (a one-line message) an image whose buffers ([`BYTES_PER_PIXEL`]
+/// each pixel) plus each of `threads` rendering threads' scratch
+/// ([`crate::scratch_bytes_per_thread`]) would not fit in `max_memory` bytes.
+pub fn check_framebuffer(width: u32, height: u32, threads: usize, max_memory: u64) -> Result<(), String> {
+    let need = width as u64 * height as u64 * BYTES_PER_PIXEL + threads as u64 * crate::scratch_bytes_per_thread();
     if need > max_memory {
         return Err(format!(
             "a {width}×{height} image would need about {} of memory, more than the limit of {} (--max-memory)",
@@ -74,8 +75,11 @@ mod tests {
 
     #[test]
     fn framebuffer_limit() {
-        assert!(check_framebuffer(100, 100, 100 * 100 * BYTES_PER_PIXEL).is_ok());
-        let e = check_framebuffer(100, 100, 100 * 100 * BYTES_PER_PIXEL - 1).unwrap_err();
+        let film = 100 * 100 * BYTES_PER_PIXEL;
+        let per_thread = crate::scratch_bytes_per_thread();
+        assert!(per_thread > 0 && per_thread < 1 << 20, "{per_thread}");
+        assert!(check_framebuffer(100, 100, 4, film + 4 * per_thread).is_ok());
+        let e = check_framebuffer(100, 100, 4, film + 4 * per_thread - 1).unwrap_err();
         assert!(e.contains("100×100") && e.contains("--max-memory"), "{e}");
     }
 }
