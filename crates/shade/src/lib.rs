@@ -13,7 +13,9 @@
 
 mod alpha;
 mod camera_rays;
+mod color;
 mod film;
+mod image_size;
 mod lighting;
 mod packet_row;
 mod render;
@@ -23,9 +25,13 @@ mod texture_sample;
 
 pub use alpha::{MAX_LAYERS, alpha_at};
 pub use camera_rays::CameraRays;
+pub use color::{check_color, parse_color};
 pub use film::Film;
+pub use image_size::{BYTES_PER_PIXEL, DEFAULT_ASPECT, DEFAULT_WIDTH, MAX_SIDE, check_framebuffer, image_size};
 pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_window, spot_falloff};
-pub use render::{RayCounts, RowPath, build_bvh, render, render_rows, render_with, scratch_bytes_per_thread};
+pub use render::{
+    RayCounts, RowPath, build_bvh, render, render_cancellable, render_rows, render_with, scratch_bytes_per_thread,
+};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
 pub use texture_sample::{TexelDecode, sample_alpha};

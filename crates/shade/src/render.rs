@@ -9,7 +9,7 @@
 //! with MASK or BLEND materials trace each camera sample through its
 //! layers and each shadow ray through what it crosses (contract, Alpha).
 use std::ops::Range;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -84,7 +84,10 @@ pub fn render_with(
     path: RowPath,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> (Film, RayCounts) {
-    render_band(scene, bvh, settings, path, 0..settings.height, progress)
+    match render_band(scene, bvh, settings, path, 0..settings.height, progress, &AtomicBool::new(false)) {
+        Some(done) => done,
+        None => unreachable!("nobody else holds the cancel flag"),
+    }
 }
 
 /// [`render`], but only image rows `rows` (a tile band, contract Tiles):
@@ -97,7 +100,23 @@ pub fn render_rows(
     rows: Range<u32>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> (Film, RayCounts) {
-    render_band(scene, bvh, settings, RowPath::choose(scene), rows, progress)
+    match render_band(scene, bvh, settings, RowPath::choose(scene), rows, progress, &AtomicBool::new(false)) {
+        Some(done) => done,
+        None => unreachable!("nobody else holds the cancel flag"),
+    }
+}
+
+/// [`render`] that gives up when `cancel` becomes true (set from any
+/// thread): rows not yet started are skipped, and `None` comes back
+/// within about one row's time per worker.
+pub fn render_cancellable(
+    scene: &Scene,
+    bvh: &Bvh,
+    settings: &RenderSettings,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: &AtomicBool,
+) -> Option<(Film, RayCounts)> {
+    render_band(scene, bvh, settings, RowPath::choose(scene), 0..settings.height, progress, cancel)
 }
 
 fn render_band(
@@ -107,7 +126,8 @@ fn render_band(
     path: RowPath,
     rows: Range<u32>,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> (Film, RayCounts) {
+    cancel: &AtomicBool,
+) -> Option<(Film, RayCounts)> {
     debug_assert!(rows.start <= rows.end && rows.end <= settings.height, "rows {rows:?} of {}", settings.height);
     let renderer = Renderer::new(scene, bvh, settings);
     let (w, h) = (settings.width as usize, rows.len());
@@ -115,6 +135,9 @@ fn render_band(
     let rows_done = AtomicUsize::new(0);
     let shadow_rays = AtomicU64::new(0);
     pixels.par_chunks_mut(w).enumerate().for_each_init(Scratch::default, |scratch, (k, row)| {
+        if cancel.load(Ordering::Relaxed) {
+            return;
+        }
         let mut shadow = 0;
         let j = rows.start + k as u32;
         match path {
@@ -124,8 +147,11 @@ fn render_band(
         shadow_rays.fetch_add(shadow, Ordering::Relaxed);
         progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
     });
+    if cancel.load(Ordering::Relaxed) {
+        return None;
+    }
     let counts = RayCounts { camera: (w * h) as u64 * settings.spp as u64, shadow: shadow_rays.into_inner() };
-    (Film { width: settings.width, height: h as u32, pixels }, counts)
+    Some((Film { width: settings.width, height: h as u32, pixels }, counts))
 }
 
 /// A thread's reusable buffers (the row renderer not in use leaves its
