@@ -262,21 +262,13 @@ fn export_flags_are_checked() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
 
-/// A scene exported by Blender (shared/assets/blender-exported: ../shared
-/// from the repository in CI, ../../shared from a helper's worktree) renders
-/// in both targets without error, and POV-Ray's image is close to strahl's
-/// (its lights are spots, whose falloff POV-Ray only approximates).
+/// A scene exported by Blender (`tests/assets/04_lights`, copied from
+/// shared/assets/blender-exported) renders in both targets without error,
+/// and POV-Ray's image is close to strahl's (its lights are spots, whose
+/// falloff POV-Ray only approximates).
 #[test]
 fn a_blender_export_renders_in_both_targets() {
-    let rel = "shared/assets/blender-exported/04_lights/04_lights.glb";
-    let candidates = [repo().join("..").join(rel), repo().join("../..").join(rel)];
-    let asset = candidates.iter().find(|p| p.is_file()).unwrap_or(&candidates[0]).clone();
-    if !asset.is_file() {
-        let why = format!("{} is missing", asset.display());
-        assert!(!std::env::var("CI").is_ok_and(|v| v == "true"), "CI=true and {why}");
-        eprintln!("SKIPPED: {why}");
-        return;
-    }
+    let asset = repo().join("tests/assets/04_lights/04_lights.glb");
     let dir = scratch("blender");
     let reference = render_strahl(&asset, &dir.join("strahl.exr"));
     if has_povray() {
