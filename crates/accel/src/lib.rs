@@ -43,6 +43,20 @@
 //!
 //! No type of obvhs appears in this API. Queries allocate nothing and take
 //! `&self`; a [`Bvh`] is `Send + Sync`.
+//!
+//! ```
+//! use glam::Vec3;
+//! use strahl_accel::{Bvh, Ray};
+//! // One triangle in the z = 0 plane, and a ray down the z axis onto it.
+//! let triangles = [[Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]];
+//! let bvh = Bvh::build(&triangles);
+//! let ray = Ray { origin: Vec3::new(0.0, 0.0, 5.0), direction: Vec3::new(0.0, 0.0, -1.0) };
+//! let hit = bvh.closest_hit(&ray, f32::INFINITY).unwrap();
+//! assert_eq!((hit.triangle, hit.t), (0, 5.0));
+//! // A shadow segment that ends before the triangle is not blocked.
+//! assert!(!bvh.occluded(&ray, 4.0));
+//! assert!(bvh.occluded(&ray, 6.0));
+//! ```
 use glam::Vec3;
 
 #[cfg(test)]

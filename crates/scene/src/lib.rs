@@ -12,6 +12,28 @@
 //! [`animation::Sampler`] (interpolation and clamping).
 //! Loading never prints: problems that do not stop it are collected in
 //! [`Scene::warnings`].
+//!
+//! ```
+//! use std::path::Path;
+//! use strahl_scene::{LoadOptions, load_bytes};
+//! // One triangle (positions as a base64 data URI), no camera, no light.
+//! let gltf = br#"{
+//!   "asset": {"version": "2.0"},
+//!   "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
+//!   "bufferViews": [{"buffer": 0, "byteLength": 36}],
+//!   "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+//!                  "min": [0, 0, 0], "max": [1, 1, 0]}],
+//!   "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+//!   "nodes": [{"mesh": 0}],
+//!   "scenes": [{"nodes": [0]}]
+//! }"#;
+//! let options = LoadOptions { headlight: true, ..Default::default() };
+//! let scene = load_bytes(gltf, Path::new("triangle.gltf"), Path::new("."), &options).unwrap();
+//! assert_eq!(scene.triangle_count(), 1);
+//! // No light in the file: a headlight at the automatic camera, with a warning.
+//! assert_eq!(scene.lights.len(), 1);
+//! assert!(scene.warnings.iter().any(|w| w.contains("headlight")));
+//! ```
 
 pub mod animation;
 mod camera;
