@@ -32,6 +32,16 @@
 //! - [`offset_ray_origin`] (`offset.rs`) moves secondary-ray origins off the
 //!   surface (Wächter & Binder, Ray Tracing Gems ch. 6).
 //!
+//! - Instances (`scene_bvh.rs`, `tlas/`): [`SceneBvh`] owns the world-space
+//!   [`Bvh`] of the baked triangles, one [`Bvh`] per instanced mesh in its
+//!   object space (the bottom level) and a binary top-level tree over the
+//!   instances' world boxes (`tlas/`, built with obvhs' PLOC). A query
+//!   runs the world level, then the top level with the nearest hit so
+//!   far as its limit, carrying the ray into each instance's object space
+//!   (direction not renormalized: `t` stays in world units). Moving
+//!   instances rebuilds only the top level ([`SceneBvh::place_instances`]).
+//!   A scene without instances asks [`SceneBvh::world`] directly.
+//!
 //! No type of obvhs appears in this API. Queries allocate nothing and take
 //! `&self`; a [`Bvh`] is `Send + Sync`.
 use glam::Vec3;
@@ -44,13 +54,18 @@ mod layout;
 mod node;
 mod offset;
 mod quantize;
+mod scene_bvh;
+#[cfg(test)]
+mod scene_bvh_tests;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;
+mod tlas;
 mod traverse;
 mod watertight;
 
 pub use build::{BuildQuality, Bvh, BvhStats};
 pub use offset::offset_ray_origin;
+pub use scene_bvh::{Placement, SceneBvh, SceneHit};
 
 /// A ray `origin + t · direction` in world space; `direction` need not be
 /// unit length (`t` is measured in multiples of it).
