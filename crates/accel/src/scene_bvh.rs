@@ -119,10 +119,8 @@ impl SceneBvh {
     /// # Panics
     /// When an instance names a mesh that `meshes` does not have.
     pub fn build(world: &[[Vec3; 3]], meshes: &[&[[Vec3; 3]]], instances: &[Placement]) -> SceneBvh {
-        let (world, (meshes, mesh_bounds)) = rayon::join(
-            || Bvh::build(world),
-            || meshes.par_iter().map(|m| (Bvh::build(m), bounds(m))).unzip(),
-        );
+        let (world, (meshes, mesh_bounds)) =
+            rayon::join(|| Bvh::build(world), || meshes.par_iter().map(|m| (Bvh::build(m), bounds(m))).unzip());
         let mut bvh = SceneBvh { world, meshes, mesh_bounds, instances: Vec::new(), tlas: Tlas::default() };
         bvh.place_instances(instances);
         bvh

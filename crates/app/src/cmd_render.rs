@@ -4,8 +4,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use glam::Vec3;
-use strahl_accel::Bvh;
-use strahl_shade::{RenderSettings, render};
+use strahl_shade::{RenderSettings, build_accel, render};
 
 use crate::output::{self, PngTransform};
 use crate::progress::Progress;
@@ -76,7 +75,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let scene = strahl_scene::load(&args.scene.scene_file, &args.scene.load_options())?;
     let load_time = start.elapsed();
     if !args.quiet {
-        for w in &scene.warnings {
+        for w in scene.warnings() {
             eprintln!("strahl: warning: {w}");
         }
     }
@@ -84,7 +83,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     settings::check_framebuffer(width, height, args.scene.max_memory())?;
 
     let start = Instant::now();
-    let bvh = Bvh::build(&scene.positions);
+    let bvh = build_accel(&scene);
     let build_time = start.elapsed();
 
     let render_settings = RenderSettings {
@@ -111,9 +110,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         let total_rays = (rays.camera + rays.shadow) as f64;
         let files: Vec<String> = outputs.iter().map(|o| o.path.display().to_string()).collect();
         eprintln!(
-            "strahl: {width}×{height} at {} spp, {} triangles: load {:.2} s, BVH {:.2} s, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
+            "strahl: {width}×{height} at {} spp, {} triangles{}: load {:.2} s, BVH {:.2} s, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
             args.spp,
             scene.triangle_count(),
+            instanced_note(&scene),
             load_time.as_secs_f64(),
             build_time.as_secs_f64(),
             render_time.as_secs_f64(),
@@ -123,4 +123,18 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// " + 2 instanced meshes (871,414 triangles) drawn 10000 times" for the
+/// summary line, or "" without instances.
+fn instanced_note(scene: &strahl_scene::Scene) -> String {
+    if scene.instances().is_empty() {
+        return String::new();
+    }
+    format!(
+        " + {} instanced mesh(es) ({} triangles) drawn {} times",
+        scene.meshes().len(),
+        scene.unique_instanced_triangle_count(),
+        scene.instances().len()
+    )
 }

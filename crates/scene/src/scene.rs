@@ -1,52 +1,66 @@
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
-use crate::{Camera, Lightsource, Material, Texture};
+use crate::{Camera, Instance, Lightsource, Material, Texture, Triangles};
 
-/// A flat, render-ready scene: everything in world space, one entry per
-/// triangle in every per-triangle array.
+/// A render-ready scene: world-space triangles, instanced meshes, materials,
+/// textures, lights and cameras, checked to be consistent when it is made
+/// ([`Scene::try_new`]), read through accessors.
 ///
-/// Triangle `t` has corners `positions[t][0..3]`; the barycentric weights
-/// used everywhere are (α1, α2, α3) = (1 − u − v, u, v) for the corners
-/// 0, 1, 2.
-#[derive(Clone, Debug, Default)]
+/// A mesh that the file draws more than once (by several nodes, or by
+/// EXT_mesh_gpu_instancing) is held once, in object space
+/// ([`Scene::meshes`]), with one [`Instance`] per draw; everything drawn
+/// once is baked into the world-space [`Scene::triangles`].
+#[derive(Clone, Debug)]
 pub struct Scene {
-    /// World-space corner positions, three per triangle, in the winding the
-    /// renderer should treat as front-facing (already flipped for nodes with
-    /// a negative determinant).
-    pub positions: Vec<[Vec3; 3]>,
-    /// Unit-length world-space vertex normals, three per triangle. A triangle
-    /// shaded flat (its primitive had no NORMAL) carries its unit geometric
-    /// normal at all three corners; a degenerate one carries zeros.
-    pub normals: Vec<[Vec3; 3]>,
-    /// Texture coordinates the material's base color texture reads (the
-    /// texCoord set it names, after the KHR_texture_transform texCoord
-    /// override), three per triangle. Empty when no triangle of the scene
-    /// has a base color texture; otherwise one entry per triangle (zeros
-    /// where the primitive lacks that set).
-    pub base_uvs: Vec<[Vec2; 3]>,
-    /// Texture coordinates the emissive texture reads; same rules as
-    /// `base_uvs`.
-    pub emissive_uvs: Vec<[Vec2; 3]>,
-    /// COLOR_0 as linear RGB, three per triangle. Empty when no primitive of
-    /// the scene has COLOR_0; otherwise one entry per triangle (white where
-    /// the primitive has none).
-    pub colors: Vec<[Vec3; 3]>,
-    /// Index into `materials` for every triangle.
-    pub material_ids: Vec<u32>,
+    triangles: Triangles,
+    meshes: Vec<Triangles>,
+    instances: Vec<Instance>,
+    materials: Vec<Material>,
+    textures: Vec<Texture>,
+    lights: Vec<Lightsource>,
+    cameras: Vec<Camera>,
+    camera: usize,
+    warnings: Vec<String>,
+    stats: SceneStats,
+}
+
+/// The parts of a [`Scene`], unchecked: fill them (by hand or from
+/// [`Scene::into_parts`]) and pass them to [`Scene::try_new`].
+#[derive(Clone, Debug, Default)]
+pub struct SceneParts {
+    /// World-space triangles (everything not instanced).
+    pub triangles: Triangles,
+    /// Instanced meshes, each in its object space.
+    pub meshes: Vec<Triangles>,
+    pub instances: Vec<Instance>,
     pub materials: Vec<Material>,
     pub textures: Vec<Texture>,
-    /// Every light of the scene, world space, including the headlight when
-    /// one was added.
+    /// Every light, world space, including the headlight when one was added.
     pub lights: Vec<Lightsource>,
-    /// Every camera of the rendered scene, in depth-first node order; the
-    /// automatic camera is the only entry when the file has none.
+    /// Every camera, in depth-first node order; at least one.
     pub cameras: Vec<Camera>,
     /// Index into `cameras` of the camera to render from.
     pub camera: usize,
-    /// Non-fatal problems found while loading, one line each, in the order
-    /// they were found; never printed by this crate.
+    /// Non-fatal problems found while loading, one line each.
     pub warnings: Vec<String>,
     pub stats: SceneStats,
+}
+
+/// Why [`Scene::try_new`] refused its parts.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SceneError {
+    #[error("{what}: {array} has {len} entries for {triangles} triangles")]
+    Length { what: String, array: &'static str, len: usize, triangles: usize },
+    #[error("{what}: triangle {triangle} has material id {id}, but there are {materials} materials")]
+    MaterialId { what: String, triangle: usize, id: u32, materials: usize },
+    #[error("material {material} '{name}': texture {id} does not exist ({textures} textures)")]
+    TextureId { material: usize, name: String, id: u32, textures: usize },
+    #[error("instance {instance} draws mesh {mesh}, but there are {meshes} meshes")]
+    MeshId { instance: usize, mesh: u32, meshes: usize },
+    #[error("camera {camera} is to be rendered, but there are {cameras} cameras")]
+    CameraIndex { camera: usize, cameras: usize },
+    #[error("camera {camera} '{name}' has a transform that is not finite")]
+    CameraNotFinite { camera: usize, name: String },
 }
 
 /// Counts of what the file held (for `strahl info`).
@@ -61,8 +75,96 @@ pub struct SceneStats {
 }
 
 impl Scene {
-    pub fn triangle_count(&self) -> usize {
-        self.positions.len()
+    /// Checks `parts` and makes the scene: every per-triangle array has one
+    /// entry per triangle (optional ones may be empty), material, texture,
+    /// mesh and camera indices are in range, the cameras' transforms are
+    /// finite.
+    pub fn try_new(parts: SceneParts) -> Result<Scene, SceneError> {
+        let n_materials = parts.materials.len();
+        parts.triangles.check("world-space triangles", n_materials)?;
+        for (m, mesh) in parts.meshes.iter().enumerate() {
+            mesh.check(&format!("mesh {m}"), n_materials)?;
+        }
+        for (material, m) in parts.materials.iter().enumerate() {
+            for t in [&m.texture, &m.emissive_texture].into_iter().flatten() {
+                if t.texture as usize >= parts.textures.len() {
+                    return Err(SceneError::TextureId {
+                        material,
+                        name: m.name.clone(),
+                        id: t.texture,
+                        textures: parts.textures.len(),
+                    });
+                }
+            }
+        }
+        if let Some((instance, i)) =
+            parts.instances.iter().enumerate().find(|(_, i)| i.mesh() as usize >= parts.meshes.len())
+        {
+            return Err(SceneError::MeshId { instance, mesh: i.mesh(), meshes: parts.meshes.len() });
+        }
+        if parts.camera >= parts.cameras.len() {
+            return Err(SceneError::CameraIndex { camera: parts.camera, cameras: parts.cameras.len() });
+        }
+        for (camera, c) in parts.cameras.iter().enumerate() {
+            if !(c.world_from_camera.matrix3.is_finite() && c.world_from_camera.translation.is_finite()) {
+                return Err(SceneError::CameraNotFinite { camera, name: c.name.clone() });
+            }
+        }
+        let SceneParts { triangles, meshes, instances, materials, textures, lights, cameras, camera, warnings, stats } =
+            parts;
+        Ok(Scene { triangles, meshes, instances, materials, textures, lights, cameras, camera, warnings, stats })
+    }
+
+    /// The parts back, to change and check again.
+    pub fn into_parts(self) -> SceneParts {
+        let Scene { triangles, meshes, instances, materials, textures, lights, cameras, camera, warnings, stats } =
+            self;
+        SceneParts { triangles, meshes, instances, materials, textures, lights, cameras, camera, warnings, stats }
+    }
+
+    /// The world-space triangles (everything not instanced).
+    pub fn triangles(&self) -> &Triangles {
+        &self.triangles
+    }
+
+    /// World-space corner positions of [`Scene::triangles`].
+    pub fn positions(&self) -> &[[Vec3; 3]] {
+        &self.triangles.positions
+    }
+
+    /// The instanced meshes, each once, in object space.
+    pub fn meshes(&self) -> &[Triangles] {
+        &self.meshes
+    }
+
+    /// One entry per draw of an instanced mesh.
+    pub fn instances(&self) -> &[Instance] {
+        &self.instances
+    }
+
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    pub fn textures(&self) -> &[Texture] {
+        &self.textures
+    }
+
+    /// Every light of the scene, world space, including the headlight when
+    /// one was added.
+    pub fn lights(&self) -> &[Lightsource] {
+        &self.lights
+    }
+
+    /// Every camera, in depth-first node order; the automatic camera is the
+    /// only entry when the file has none. Never empty.
+    pub fn cameras(&self) -> &[Camera] {
+        &self.cameras
+    }
+
+    /// Index into [`Scene::cameras`] of the camera to render from.
+    pub fn camera_index(&self) -> usize {
+        self.camera
     }
 
     /// The camera to render from.
@@ -70,15 +172,53 @@ impl Scene {
         &self.cameras[self.camera]
     }
 
-    /// World-space axis-aligned bounds of all finite triangle corners, or
-    /// `None` for a scene without any.
+    /// Non-fatal problems found while loading, one line each, in the order
+    /// they were found; never printed by this crate.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    pub fn stats(&self) -> &SceneStats {
+        &self.stats
+    }
+
+    /// World-space (baked) triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Triangles held once for the instanced meshes.
+    pub fn unique_instanced_triangle_count(&self) -> usize {
+        self.meshes.iter().map(Triangles::len).sum()
+    }
+
+    /// Triangles the instances draw (each instance counts its mesh).
+    pub fn instanced_triangle_count(&self) -> u64 {
+        self.instances.iter().map(|i| self.meshes[i.mesh() as usize].len() as u64).sum()
+    }
+
+    /// Triangles drawn: the baked ones plus every instance's mesh.
+    pub fn drawn_triangle_count(&self) -> u64 {
+        self.triangle_count() as u64 + self.instanced_triangle_count()
+    }
+
+    /// World-space axis-aligned bounds of all finite triangle corners,
+    /// instances included, or `None` for a scene without any.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
-        let mut lo = Vec3::splat(f32::INFINITY);
-        let mut hi = Vec3::splat(f32::NEG_INFINITY);
-        for p in self.positions.iter().flatten().filter(|p| p.is_finite()) {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
+        let mesh_bounds: Vec<_> = self.meshes.iter().map(Triangles::bounds).collect();
+        let mut all = self.triangles.bounds();
+        for i in self.instances.iter().filter(|i| i.is_invertible()) {
+            let Some((lo, hi)) = mesh_bounds[i.mesh() as usize] else { continue };
+            for k in 0..8 {
+                let c = Vec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                );
+                let w = i.point_to_world(c);
+                all = Some(all.map_or((w, w), |(a, b)| (a.min(w), b.max(w))));
+            }
         }
-        (lo.x <= hi.x).then_some((lo, hi))
+        all
     }
 }

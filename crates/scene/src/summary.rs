@@ -24,8 +24,18 @@ pub struct SceneSummary {
 pub struct Counts {
     pub nodes: usize,
     pub meshes: usize,
+    /// Instances expanded from EXT_mesh_gpu_instancing.
     pub instances: usize,
+    /// World-space (baked) triangles: meshes drawn once.
     pub triangles: usize,
+    /// Meshes drawn more than once, held once in object space.
+    pub instanced_meshes: usize,
+    /// Their triangles, each counted once (what memory holds).
+    pub unique_instanced_triangles: usize,
+    /// Draws of those meshes (the scene's instances).
+    pub instance_draws: usize,
+    /// Triangles the instances draw (each instance counts its mesh).
+    pub instanced_triangles: u64,
     pub materials: usize,
     pub textures: usize,
     pub lights: usize,
@@ -109,17 +119,21 @@ pub fn summary(scene: &Scene) -> SceneSummary {
     let a3 = |v: Vec3| v.to_array();
     SceneSummary {
         counts: Counts {
-            nodes: scene.stats.nodes,
-            meshes: scene.stats.meshes,
-            instances: scene.stats.instances,
+            nodes: scene.stats().nodes,
+            meshes: scene.stats().meshes,
+            instances: scene.stats().instances,
             triangles: scene.triangle_count(),
-            materials: scene.materials.len(),
-            textures: scene.textures.len(),
-            lights: scene.lights.len(),
-            cameras: scene.cameras.len(),
+            instanced_meshes: scene.meshes().len(),
+            unique_instanced_triangles: scene.unique_instanced_triangle_count(),
+            instance_draws: scene.instances().len(),
+            instanced_triangles: scene.instanced_triangle_count(),
+            materials: scene.materials().len(),
+            textures: scene.textures().len(),
+            lights: scene.lights().len(),
+            cameras: scene.cameras().len(),
         },
         lights: scene
-            .lights
+            .lights()
             .iter()
             .map(|l| {
                 let (kind, direction, cones) = match l.kind {
@@ -147,7 +161,7 @@ pub fn summary(scene: &Scene) -> SceneSummary {
             })
             .collect(),
         materials: scene
-            .materials
+            .materials()
             .iter()
             .map(|m| MaterialSummary {
                 name: m.name.clone(),
@@ -173,12 +187,12 @@ pub fn summary(scene: &Scene) -> SceneSummary {
             })
             .collect(),
         textures: scene
-            .textures
+            .textures()
             .iter()
             .map(|t| TextureSummary { name: t.name.clone(), width: t.width, height: t.height })
             .collect(),
         cameras: scene
-            .cameras
+            .cameras()
             .iter()
             .enumerate()
             .map(|(i, c)| {
@@ -190,7 +204,7 @@ pub fn summary(scene: &Scene) -> SceneSummary {
                 };
                 CameraSummary {
                     name: c.name.clone(),
-                    active: i == scene.camera,
+                    active: i == scene.camera_index(),
                     automatic: c.automatic,
                     projection,
                     yfov_degrees: yfov,
@@ -202,8 +216,8 @@ pub fn summary(scene: &Scene) -> SceneSummary {
                 }
             })
             .collect(),
-        active_camera: scene.camera,
-        warnings: scene.warnings.clone(),
+        active_camera: scene.camera_index(),
+        warnings: scene.warnings().to_vec(),
     }
 }
 
@@ -277,6 +291,13 @@ impl fmt::Display for SceneSummary {
             "nodes {}, meshes {}, instances {}, triangles {}, materials {}, textures {}, lights {}, cameras {}",
             c.nodes, c.meshes, c.instances, c.triangles, c.materials, c.textures, c.lights, c.cameras
         )?;
+        if c.instance_draws > 0 {
+            writeln!(
+                f,
+                "instanced: {} mesh(es) of {} unique triangles, drawn by {} instances as {} triangles",
+                c.instanced_meshes, c.unique_instanced_triangles, c.instance_draws, c.instanced_triangles
+            )?;
+        }
         writeln!(f, "\nlights:")?;
         for (i, l) in self.lights.iter().enumerate() {
             write!(f, "  [{i}] {} '{}'", l.kind, l.name)?;

@@ -46,15 +46,17 @@ fn every_shared_asset_loads_or_is_refused_cleanly() {
         match std::panic::catch_unwind(|| strahl_scene::load(file, &options)) {
             Ok(Ok(scene)) => {
                 loaded += 1;
-                assert_eq!(scene.normals.len(), scene.positions.len());
-                assert_eq!(scene.material_ids.len(), scene.positions.len());
-                assert!(scene.material_ids.iter().all(|&m| (m as usize) < scene.materials.len()));
-                assert!(scene.camera < scene.cameras.len());
-                for uvs in [&scene.base_uvs, &scene.emissive_uvs] {
-                    assert!(uvs.is_empty() || uvs.len() == scene.positions.len());
+                assert_eq!(scene.triangles().normals.len(), scene.positions().len());
+                assert_eq!(scene.triangles().material_ids.len(), scene.positions().len());
+                assert!(scene.triangles().material_ids.iter().all(|&m| (m as usize) < scene.materials().len()));
+                assert!(scene.camera_index() < scene.cameras().len());
+                for uvs in [&scene.triangles().base_uvs, &scene.triangles().emissive_uvs] {
+                    assert!(uvs.is_empty() || uvs.len() == scene.positions().len());
                 }
-                assert!(scene.colors.is_empty() || scene.colors.len() == scene.positions.len());
-                for n in scene.normals.iter().flatten() {
+                assert!(
+                    scene.triangles().colors.is_empty() || scene.triangles().colors.len() == scene.positions().len()
+                );
+                for n in scene.triangles().normals.iter().flatten() {
                     let len = n.length();
                     assert!(len == 0.0 || (len - 1.0).abs() < 1e-3, "{}: normal {n} not unit", file.display());
                 }

@@ -33,15 +33,15 @@ fn three_cameras() -> Gltf {
 #[test]
 fn cameras_in_depth_first_order_and_the_first_is_active() {
     let scene = three_cameras().load_default();
-    let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
+    let names: Vec<&str> = scene.cameras().iter().map(|c| c.name.as_str()).collect();
     assert_eq!(names, ["first", "second", "third"]);
-    assert_eq!(scene.camera, 0);
-    assert!(scene.cameras.iter().all(|c| !c.automatic));
+    assert_eq!(scene.camera_index(), 0);
+    assert!(scene.cameras().iter().all(|c| !c.automatic));
     // World transforms include the parent's.
-    assert_eq!(scene.cameras[0].position(), Vec3::new(0.0, 0.0, 5.0));
-    assert_eq!(scene.cameras[1].position(), Vec3::new(1.0, 0.0, 5.0));
-    assert_eq!(scene.cameras[0].projection, Projection::Perspective { yfov: 0.1, aspect_ratio: Some(1.5) });
-    assert_eq!(scene.cameras[1].projection, Projection::Orthographic { xmag: 2.0, ymag: 1.0 });
+    assert_eq!(scene.cameras()[0].position(), Vec3::new(0.0, 0.0, 5.0));
+    assert_eq!(scene.cameras()[1].position(), Vec3::new(1.0, 0.0, 5.0));
+    assert_eq!(scene.cameras()[0].projection, Projection::Perspective { yfov: 0.1, aspect_ratio: Some(1.5) });
+    assert_eq!(scene.cameras()[1].projection, Projection::Orthographic { xmag: 2.0, ymag: 1.0 });
 }
 
 #[test]
@@ -51,7 +51,7 @@ fn cameras_by_index_camera_name_and_node_name() {
     let s = pick(CameraSelect::Index(2)).unwrap();
     assert_eq!(s.active_camera().name, "third");
     let s = pick(CameraSelect::Name("second".into())).unwrap();
-    assert_eq!(s.camera, 1);
+    assert_eq!(s.camera_index(), 1);
     let s = pick(CameraSelect::Name("d-node".into())).unwrap();
     assert_eq!(s.active_camera().name, "third");
     let e = pick(CameraSelect::Index(3)).unwrap_err().to_string();
@@ -68,7 +68,7 @@ fn no_camera_gets_an_automatic_one_framing_the_bounds() {
     let n = g.node(json!({ "mesh": m, "translation": [10, 0, 0] }));
     g.scene(&[n]);
     let scene = g.load_default();
-    assert_eq!(scene.cameras.len(), 1);
+    assert_eq!(scene.cameras().len(), 1);
     let c = scene.active_camera();
     assert!(c.automatic);
     let Projection::Perspective { yfov, aspect_ratio: None } = c.projection else { panic!("{:?}", c.projection) };
@@ -78,7 +78,7 @@ fn no_camera_gets_an_automatic_one_framing_the_bounds() {
     assert_close!(c.position(), Vec3::new(10.0, 0.0, d));
     // Looking down −Z, unrotated.
     assert_close!(c.world_from_camera.transform_vector3(Vec3::NEG_Z), Vec3::NEG_Z);
-    assert!(scene.warnings.iter().any(|w| w.contains("automatic camera")), "{:?}", scene.warnings);
+    assert!(scene.warnings().iter().any(|w| w.contains("automatic camera")), "{:?}", scene.warnings());
     // Index 0 is the automatic camera; a name is an error.
     assert!(g.load(&LoadOptions { camera: Some(CameraSelect::Index(0)), ..defaults() }).is_ok());
     assert!(g.load(&LoadOptions { camera: Some(CameraSelect::Index(1)), ..defaults() }).is_err());

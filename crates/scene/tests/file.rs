@@ -25,7 +25,7 @@ fn two_scenes(default: Option<usize>) -> Gltf {
 #[test]
 fn scene_option_then_default_scene_then_scene_0() {
     let tris =
-        |g: &Gltf, scene: Option<usize>| g.load(&LoadOptions { scene, ..defaults() }).map(|s| s.triangle_count());
+        |g: &Gltf, scene: Option<usize>| g.load(&LoadOptions { scene, ..defaults() }).map(|s| s.drawn_triangle_count());
     let with_default = two_scenes(Some(1));
     assert_eq!(tris(&with_default, None).unwrap(), 2);
     assert_eq!(tris(&with_default, Some(0)).unwrap(), 1);
@@ -76,8 +76,13 @@ fn optional_unsupported_extensions_warn_once_each() {
     g.use_extension("VENDOR_magic");
     g.use_extension("KHR_materials_sheen");
     let scene = g.load_default();
-    assert_eq!(scene.warnings.iter().filter(|w| w.contains("VENDOR_magic")).count(), 1, "{:?}", scene.warnings);
-    assert_eq!(scene.warnings.iter().filter(|w| w.contains("KHR_materials_sheen")).count(), 1, "{:?}", scene.warnings);
+    assert_eq!(scene.warnings().iter().filter(|w| w.contains("VENDOR_magic")).count(), 1, "{:?}", scene.warnings());
+    assert_eq!(
+        scene.warnings().iter().filter(|w| w.contains("KHR_materials_sheen")).count(),
+        1,
+        "{:?}",
+        scene.warnings()
+    );
     // Supported ones are silent.
     let mut g = Gltf::new();
     let m = triangle(&mut g);
@@ -89,7 +94,7 @@ fn optional_unsupported_extensions_warn_once_each() {
         g.require_extension(ext);
     }
     let scene = g.load_default();
-    assert!(scene.warnings.iter().all(|w| !w.contains("extension")), "{:?}", scene.warnings);
+    assert!(scene.warnings().iter().all(|w| !w.contains("extension")), "{:?}", scene.warnings());
 }
 
 #[test]
@@ -101,9 +106,9 @@ fn required_pbr_refinements_load_with_a_warning() {
     g.require_extension("KHR_materials_iridescence");
     let scene = g.load_default();
     assert!(
-        scene.warnings.iter().any(|w| w.contains("KHR_materials_iridescence") && w.contains("ignored")),
+        scene.warnings().iter().any(|w| w.contains("KHR_materials_iridescence") && w.contains("ignored")),
         "{:?}",
-        scene.warnings
+        scene.warnings()
     );
 }
 
@@ -170,17 +175,37 @@ fn summary_reports_counts_lights_materials_cameras_and_warnings() {
 }
 
 /// `max_memory` refuses, from the accessor counts and before decoding, a
-/// scene whose triangles (every instance counted) would not fit.
+/// scene whose baked triangles would not fit.
 #[test]
-fn memory_limit_counts_every_drawn_triangle() {
+fn memory_limit_counts_every_baked_triangle() {
     let mut g = Gltf::new();
-    let m = triangle(&mut g);
-    let nodes: Vec<usize> =
-        (0..10).map(|i| g.node(json!({ "mesh": m, "translation": [i as f32, 0.0, 0.0] }))).collect();
+    let nodes: Vec<usize> = (0..10)
+        .map(|i| {
+            let m = triangle(&mut g);
+            g.node(json!({ "mesh": m, "translation": [i as f32, 0.0, 0.0] }))
+        })
+        .collect();
     g.scene(&nodes);
     let per = strahl_scene::BYTES_PER_TRIANGLE;
     let e = g.load(&LoadOptions { max_memory: Some(9 * per), ..defaults() }).unwrap_err().to_string();
     assert!(e.contains("10 triangles") && e.contains("--max-memory"), "{e}");
     let ok = g.load(&LoadOptions { max_memory: Some(10 * per), ..defaults() }).unwrap();
     assert_eq!(ok.triangle_count(), 10);
+    assert!(ok.instances().is_empty());
+}
+
+/// A mesh shared by ten nodes costs its triangles once plus ten instances.
+#[test]
+fn memory_limit_counts_a_shared_mesh_once_plus_its_instances() {
+    let mut g = Gltf::new();
+    let m = triangle(&mut g);
+    let nodes: Vec<usize> =
+        (0..10).map(|i| g.node(json!({ "mesh": m, "translation": [i as f32, 0.0, 0.0] }))).collect();
+    g.scene(&nodes);
+    let need = strahl_scene::BYTES_PER_TRIANGLE + 10 * strahl_scene::BYTES_PER_INSTANCE;
+    let e = g.load(&LoadOptions { max_memory: Some(need - 1), ..defaults() }).unwrap_err().to_string();
+    assert!(e.contains("1 triangles") && e.contains("10 instance(s)") && e.contains("--max-memory"), "{e}");
+    let ok = g.load(&LoadOptions { max_memory: Some(need), ..defaults() }).unwrap();
+    assert_eq!((ok.triangle_count(), ok.meshes().len(), ok.instances().len()), (0, 1, 10));
+    assert_eq!(ok.drawn_triangle_count(), 10);
 }

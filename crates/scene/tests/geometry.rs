@@ -21,12 +21,12 @@ fn trs_hierarchy_is_parent_times_local() {
     g.scene(&[parent]);
     let scene = g.load_default();
     assert_eq!(scene.triangle_count(), 1);
-    let [a, b, c] = scene.positions[0];
+    let [a, b, c] = scene.positions()[0];
     assert_close!(a, v(10.0, 0.0, 0.0));
     assert_close!(b, v(10.0, 2.0, 0.0));
     assert_close!(c, v(8.0, 0.0, 0.0));
-    assert_eq!(scene.stats.nodes, 2);
-    assert_eq!(scene.stats.meshes, 1);
+    assert_eq!(scene.stats().nodes, 2);
+    assert_eq!(scene.stats().meshes, 1);
 }
 
 #[test]
@@ -39,7 +39,7 @@ fn matrix_nodes_are_column_major() {
     let parent = g.node(json!({ "children": [child], "matrix": m }));
     g.scene(&[parent]);
     let scene = g.load_default();
-    let [a, b, c] = scene.positions[0];
+    let [a, b, c] = scene.positions()[0];
     assert_close!(a, v(1.0, 2.0, 3.0));
     assert_close!(b, v(3.0, 2.0, 3.0));
     assert_close!(c, v(1.0, 4.0, 3.0));
@@ -58,21 +58,21 @@ fn negative_determinant_flips_winding_consistently() {
     g.scene(&[a, b]);
     let scene = g.load_default();
     // Mirrored corners (0,0,0), (−1,0,0), (0,1,0), written as 0, 2, 1.
-    assert_eq!(scene.positions[0], [v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(-1.0, 0.0, 0.0)]);
-    let [p0, p1, p2] = scene.positions[0];
+    assert_eq!(scene.positions()[0], [v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(-1.0, 0.0, 0.0)]);
+    let [p0, p1, p2] = scene.positions()[0];
     let geometric = (p1 - p0).cross(p2 - p0).normalize();
     assert_close!(geometric, v(0.0, 0.0, 1.0));
     // The vertex normal (inverse-transpose of diag(−1, 1, 1)) agrees with
     // the flipped winding.
-    for n in scene.normals[0] {
+    for n in scene.triangles().normals[0] {
         assert_close!(n, v(0.0, 0.0, 1.0));
     }
     // Colors follow their corners.
-    assert_eq!(scene.colors[0], [v(1.0, 0.0, 0.0), v(0.0, 0.0, 1.0), v(0.0, 1.0, 0.0)]);
+    assert_eq!(scene.triangles().colors[0], [v(1.0, 0.0, 0.0), v(0.0, 0.0, 1.0), v(0.0, 1.0, 0.0)]);
     // A flat triangle carries its geometric normal, also flipped correctly.
-    assert_eq!(scene.normals[1], [v(0.0, 0.0, 1.0); 3]);
+    assert_eq!(scene.triangles().normals[1], [v(0.0, 0.0, 1.0); 3]);
     // The primitive without COLOR_0 is white once the scene has colors.
-    assert_eq!(scene.colors[1], [Vec3::ONE; 3]);
+    assert_eq!(scene.triangles().colors[1], [Vec3::ONE; 3]);
 }
 
 #[test]
@@ -86,11 +86,11 @@ fn non_uniform_scale_transforms_normals_by_inverse_transpose() {
     g.scene(&[node]);
     let scene = g.load_default();
     let want = v(1.0, 2.0, 0.0).normalize(); // not (2, 1, 0): that is M·n.
-    for n in scene.normals[0] {
+    for n in scene.triangles().normals[0] {
         assert_close!(n, want);
         assert!((n.length() - 1.0).abs() < 1e-6);
     }
-    let [p0, p1, p2] = scene.positions[0];
+    let [p0, p1, p2] = scene.positions()[0];
     assert_close!((p1 - p0).cross(p2 - p0).normalize(), want);
 }
 
@@ -110,13 +110,13 @@ fn strips_and_fans_follow_gltf_winding() {
     assert_eq!(scene.triangle_count(), 4);
     let p = |i: usize| [v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(1.0, 1.0, 0.0)][i];
     // Strip: (0,1,2), then (v1, v3, v2) by glTF's rule.
-    assert_eq!(scene.positions[0], [p(0), p(1), p(2)]);
-    assert_eq!(scene.positions[1], [p(1), p(3), p(2)]);
+    assert_eq!(scene.positions()[0], [p(0), p(1), p(2)]);
+    assert_eq!(scene.positions()[1], [p(1), p(3), p(2)]);
     // Fan: (v1, v2, v0) per triangle, over the index list.
-    assert_eq!(scene.positions[2], [p(1), p(3), p(0)]);
-    assert_eq!(scene.positions[3], [p(3), p(2), p(0)]);
+    assert_eq!(scene.positions()[2], [p(1), p(3), p(0)]);
+    assert_eq!(scene.positions()[3], [p(3), p(2), p(0)]);
     for t in 0..4 {
-        assert_eq!(scene.normals[t], [v(0.0, 0.0, 1.0); 3], "triangle {t} faces +Z");
+        assert_eq!(scene.triangles().normals[t], [v(0.0, 0.0, 1.0); 3], "triangle {t} faces +Z");
     }
 }
 
@@ -135,8 +135,8 @@ fn indexed_u16_u32_and_non_indexed_agree() {
     g.scene(&nodes);
     let scene = g.load_default();
     assert_eq!(scene.triangle_count(), 6);
-    assert_eq!(scene.positions[0..2], scene.positions[2..4]);
-    assert_eq!(scene.positions[0..2], scene.positions[4..6]);
+    assert_eq!(scene.positions()[0..2], scene.positions()[2..4]);
+    assert_eq!(scene.positions()[0..2], scene.positions()[4..6]);
 }
 
 #[test]
@@ -164,8 +164,8 @@ fn sparse_accessors_substitute_values() {
     let n2 = g.node(json!({ "mesh": m2 }));
     g.scene(&[n1, n2]);
     let scene = g.load_default();
-    assert_eq!(scene.positions[0], [v(0.0, 0.0, 0.0), v(5.0, 0.0, 0.0), v(0.0, 1.0, 0.0)]);
-    assert_eq!(scene.positions[1], [Vec3::ZERO, v(5.0, 0.0, 0.0), Vec3::ZERO]);
+    assert_eq!(scene.positions()[0], [v(0.0, 0.0, 0.0), v(5.0, 0.0, 0.0), v(0.0, 1.0, 0.0)]);
+    assert_eq!(scene.positions()[1], [Vec3::ZERO, v(5.0, 0.0, 0.0), Vec3::ZERO]);
 }
 
 #[test]
@@ -208,12 +208,12 @@ fn normalized_u8_and_u16_uvs() {
     let n16 = g.node(json!({ "mesh": m16 }));
     g.scene(&[n8, n16]);
     let scene = g.load_default();
-    assert_eq!(scene.base_uvs.len(), 2);
-    assert_eq!(scene.base_uvs[0], [Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(0.0, 0.2)]);
-    let [a, b, c] = scene.base_uvs[1];
+    assert_eq!(scene.triangles().base_uvs.len(), 2);
+    assert_eq!(scene.triangles().base_uvs[0], [Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(0.0, 0.2)]);
+    let [a, b, c] = scene.triangles().base_uvs[1];
     assert_eq!((a, b), (Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0)));
     assert!((c.x - 32768.0 / 65535.0).abs() < 1e-7 && c.y == 0.0);
-    assert_eq!(scene.textures.len(), 2);
+    assert_eq!(scene.textures().len(), 2);
 }
 
 #[test]
@@ -229,10 +229,10 @@ fn color_0_rgb_and_rgba_normalized() {
     let n2 = g.node(json!({ "mesh": m2 }));
     g.scene(&[n1, n2]);
     let scene = g.load_default();
-    assert_eq!(scene.colors[0], [v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(0.0, 0.0, 0.2)]);
-    assert_eq!(scene.colors[1], [v(0.5, 0.25, 1.0); 3]);
+    assert_eq!(scene.triangles().colors[0], [v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(0.0, 0.0, 0.2)]);
+    assert_eq!(scene.triangles().colors[1], [v(0.5, 0.25, 1.0); 3]);
     // No texture anywhere: no uv arrays.
-    assert!(scene.base_uvs.is_empty() && scene.emissive_uvs.is_empty());
+    assert!(scene.triangles().base_uvs.is_empty() && scene.triangles().emissive_uvs.is_empty());
 }
 
 #[test]
@@ -241,7 +241,7 @@ fn scene_without_color_0_has_no_color_array() {
     let m = triangle(&mut g);
     let n = g.node(json!({ "mesh": m }));
     g.scene(&[n]);
-    assert!(g.load_default().colors.is_empty());
+    assert!(g.load_default().triangles().colors.is_empty());
 }
 
 #[test]
@@ -262,8 +262,8 @@ fn points_and_lines_are_skipped_with_one_warning_each() {
     g.scene(&[n]);
     let scene = g.load_default();
     assert_eq!(scene.triangle_count(), 1);
-    assert_eq!(scene.warnings.iter().filter(|w| w.contains("POINTS")).count(), 1, "{:?}", scene.warnings);
-    assert_eq!(scene.warnings.iter().filter(|w| w.contains("LINES")).count(), 1, "{:?}", scene.warnings);
+    assert_eq!(scene.warnings().iter().filter(|w| w.contains("POINTS")).count(), 1, "{:?}", scene.warnings());
+    assert_eq!(scene.warnings().iter().filter(|w| w.contains("LINES")).count(), 1, "{:?}", scene.warnings());
 }
 
 #[test]
@@ -315,9 +315,12 @@ fn non_finite_positions_are_kept_and_warned_once() {
     let b = g.node(json!({ "mesh": m }));
     g.scene(&[a, b]);
     let scene = g.load_default();
+    assert_eq!((scene.meshes().len(), scene.instances().len()), (1, 2));
+    assert!(scene.meshes()[0].positions[0][0].x.is_nan());
+    let scene = scene.to_baked();
     assert_eq!(scene.triangle_count(), 2);
-    assert!(scene.positions[0][0].x.is_nan());
-    assert_eq!(scene.warnings.iter().filter(|w| w.contains("NaN or infinite")).count(), 1, "{:?}", scene.warnings);
+    assert!(scene.positions()[0][0].x.is_nan());
+    assert_eq!(scene.warnings().iter().filter(|w| w.contains("NaN or infinite")).count(), 1, "{:?}", scene.warnings());
 }
 
 #[test]
@@ -330,8 +333,8 @@ fn broken_normals_fall_back_to_the_geometric_normal() {
     g.scene(&[n]);
     let scene = g.load_default();
     // NaN and zero → geometric; (0, 0, 2) renormalized.
-    assert_eq!(scene.normals[0], [v(0.0, 0.0, 1.0); 3]);
-    assert!(scene.warnings.iter().any(|w| w.starts_with("2 vertex normal(s)")), "{:?}", scene.warnings);
+    assert_eq!(scene.triangles().normals[0], [v(0.0, 0.0, 1.0); 3]);
+    assert!(scene.warnings().iter().any(|w| w.starts_with("2 vertex normal(s)")), "{:?}", scene.warnings());
 }
 
 #[test]
@@ -341,7 +344,7 @@ fn degenerate_flat_triangle_has_zero_normals() {
     let m = g.mesh(json!({ "attributes": { "POSITION": pos } }));
     let n = g.node(json!({ "mesh": m }));
     g.scene(&[n]);
-    assert_eq!(g.load_default().normals[0], [Vec3::ZERO; 3]);
+    assert_eq!(g.load_default().triangles().normals[0], [Vec3::ZERO; 3]);
 }
 
 #[test]
@@ -359,15 +362,17 @@ fn gpu_instancing_expands_world_times_instance() {
     g.require_extension("EXT_mesh_gpu_instancing");
     g.scene(&[node]);
     let scene = g.load_default();
+    assert_eq!(scene.stats().instances, 2);
+    assert_eq!((scene.triangle_count(), scene.meshes().len(), scene.instances().len()), (0, 1, 2));
+    let scene = scene.to_baked();
     assert_eq!(scene.triangle_count(), 2);
-    assert_eq!(scene.stats.instances, 2);
-    assert_eq!(scene.positions[0], [v(0.0, 10.0, 0.0), v(1.0, 10.0, 0.0), v(0.0, 11.0, 0.0)]);
+    assert_eq!(scene.positions()[0], [v(0.0, 10.0, 0.0), v(1.0, 10.0, 0.0), v(0.0, 11.0, 0.0)]);
     // Instance 1: scale 2, rotate 90° about Z, translate (5, 0, 0), then the node.
-    let [a, b, c] = scene.positions[1];
+    let [a, b, c] = scene.positions()[1];
     assert_close!(a, v(5.0, 10.0, 0.0));
     assert_close!(b, v(5.0, 12.0, 0.0));
     assert_close!(c, v(3.0, 10.0, 0.0));
-    assert!(scene.warnings.iter().all(|w| !w.contains("EXT_mesh_gpu_instancing")), "{:?}", scene.warnings);
+    assert!(scene.warnings().iter().all(|w| !w.contains("EXT_mesh_gpu_instancing")), "{:?}", scene.warnings());
 }
 
 #[test]
@@ -409,17 +414,17 @@ fn glb_and_external_bin_load_the_same_triangles() {
     let glb =
         strahl_scene::load_bytes(&g.to_glb(), std::path::Path::new("t.glb"), std::path::Path::new("."), &defaults())
             .unwrap();
-    assert_eq!(glb.positions, embedded.positions);
+    assert_eq!(glb.positions(), embedded.positions());
 
     let dir = tempfile::tempdir().unwrap();
     let path = g.write_external(dir.path(), "scene.gltf", "my%20mesh.bin", "my mesh.bin");
     let external = strahl_scene::load(&path, &defaults()).unwrap();
-    assert_eq!(external.positions, embedded.positions);
+    assert_eq!(external.positions(), embedded.positions());
 
     // The .glb written to disk, loaded by path.
     let glb_path = dir.path().join("scene.glb");
     std::fs::write(&glb_path, g.to_glb()).unwrap();
-    assert_eq!(strahl_scene::load(&glb_path, &defaults()).unwrap().positions, embedded.positions);
+    assert_eq!(strahl_scene::load(&glb_path, &defaults()).unwrap().positions(), embedded.positions());
 
     // A missing .bin: an error naming the buffer and the file.
     std::fs::remove_file(dir.path().join("my mesh.bin")).unwrap();
@@ -477,7 +482,7 @@ fn integer_positions_from_mesh_quantization() {
     g.require_extension("KHR_mesh_quantization");
     g.scene(&[n]);
     let scene = g.load_default();
-    assert_eq!(scene.positions[0], [Vec3::ZERO, v(2.0, 0.0, 0.0), v(0.0, 2.0, 0.0)]);
+    assert_eq!(scene.positions()[0], [Vec3::ZERO, v(2.0, 0.0, 0.0), v(0.0, 2.0, 0.0)]);
 }
 
 #[test]
@@ -498,6 +503,6 @@ fn material_ids_per_primitive() {
     g.scene(&[n]);
     let scene = g.load_default();
     // The glTF default material is appended after the file's.
-    assert_eq!(scene.material_ids, vec![1, 2, 0]);
-    assert_eq!(scene.materials[2].name, "default");
+    assert_eq!(scene.triangles().material_ids, vec![1, 2, 0]);
+    assert_eq!(scene.materials()[2].name, "default");
 }

@@ -25,8 +25,8 @@ fn scene_with_light(light: Value, node: Value) -> Gltf {
 }
 
 fn only_light(scene: &Scene) -> &Lightsource {
-    assert_eq!(scene.lights.len(), 1, "{:?}", scene.lights);
-    &scene.lights[0]
+    assert_eq!(scene.lights().len(), 1, "{:?}", scene.lights());
+    &scene.lights()[0]
 }
 
 #[test]
@@ -47,7 +47,7 @@ fn photometric_divides_by_683_and_raw_does_not() {
     let raw = g.load(&LoadOptions { light_units: LightUnits::Raw, ..defaults() }).unwrap();
     assert_close!(only_light(&raw).diffuse, Vec3::new(683.0, 341.5, 0.0));
     // No headlight when the scene has a light.
-    assert!(scene.warnings.iter().all(|w| !w.contains("headlight")));
+    assert!(scene.warnings().iter().all(|w| !w.contains("headlight")));
 }
 
 #[test]
@@ -165,11 +165,11 @@ fn no_light_adds_a_headlight_at_the_camera_with_a_warning() {
     assert_eq!(*l, Lightsource::headlight(Vec3::new(0.0, 1.0, 9.0)));
     assert_eq!((l.const_att, l.lin_att, l.quad_att), (0.0, 0.0, 0.0));
     assert_eq!((l.diffuse, l.specular, l.ambient), (Vec3::ONE, Vec3::ONE, Vec3::ZERO));
-    assert_eq!(scene.warnings.iter().filter(|w| w.contains("headlight")).count(), 1, "{:?}", scene.warnings);
+    assert_eq!(scene.warnings().iter().filter(|w| w.contains("headlight")).count(), 1, "{:?}", scene.warnings());
 
     let off = g.load(&LoadOptions { headlight: false, ..Default::default() }).unwrap();
-    assert!(off.lights.is_empty());
-    assert!(off.warnings.iter().all(|w| !w.contains("headlight")));
+    assert!(off.lights().is_empty());
+    assert!(off.warnings().iter().all(|w| !w.contains("headlight")));
 }
 
 #[test]
@@ -180,5 +180,5 @@ fn light_objects_not_placed_by_a_node_are_not_lights() {
     let m = g.node(json!({ "mesh": mesh }));
     g.scene(&[m]);
     let scene = g.load(&LoadOptions::default()).unwrap();
-    assert!(scene.lights.is_empty());
+    assert!(scene.lights().is_empty());
 }

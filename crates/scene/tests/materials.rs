@@ -33,7 +33,7 @@ fn pbr_mapping_known_answers() {
     let g = with_material(json!({ "name": "m", "pbrMetallicRoughness": {
         "baseColorFactor": [0.8, 0.4, 0.2, 0.5], "metallicFactor": 0.25, "roughnessFactor": 0.5 } }));
     let scene = g.load_default();
-    let m = &scene.materials[0];
+    let m = &scene.materials()[0];
     let b = Vec3::new(0.8, 0.4, 0.2);
     assert_eq!(m.name, "m");
     assert_eq!(m.base_color, b);
@@ -52,7 +52,7 @@ fn pbr_mapping_known_answers() {
 fn gltf_defaults_when_pbr_is_absent() {
     // No pbrMetallicRoughness: base 1, metallic 1, roughness 1 (glTF defaults).
     let scene = with_material(json!({})).load_default();
-    let m = &scene.materials[0];
+    let m = &scene.materials()[0];
     assert_eq!(m.ambient, Vec3::ONE);
     assert_eq!(m.diffuse, Vec3::ZERO);
     assert_eq!(m.shininess, 0.0);
@@ -65,7 +65,7 @@ fn extras_override_replaces_given_keys_whole() {
         "pbrMetallicRoughness": { "baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.5 },
         "extras": { "diffuse": [1.0, 0.0, 0.0], "ambient": [0, 0, 1], "shininess": 8, "note": "kept out" } }));
     let scene = g.load_default();
-    let m = &scene.materials[0];
+    let m = &scene.materials()[0];
     assert_eq!(m.diffuse, Vec3::new(1.0, 0.0, 0.0)); // not multiplied by baseColorFactor
     assert_eq!(m.ambient, Vec3::new(0.0, 0.0, 1.0));
     assert_eq!(m.shininess, 8.0);
@@ -74,7 +74,8 @@ fn extras_override_replaces_given_keys_whole() {
     // the shininess override replaces only the exponent.
     assert_close!(m.specular, Vec3::splat(0.04) * 32.0 / (2.0 * PI));
     let g = with_material(json!({ "extras": { "specular": [0.1, 0.2, 0.3] } }));
-    let m = &g.load_default().materials[0];
+    let scene = g.load_default();
+    let m = &scene.materials()[0];
     assert_eq!(m.specular, Vec3::new(0.1, 0.2, 0.3));
     assert!(m.specular_override);
     assert_eq!(m.shininess, 0.0);
@@ -100,11 +101,11 @@ fn extras_with_wrong_types_are_errors_naming_material_and_key() {
 fn misspelt_extras_keys_warn() {
     let g = with_material(json!({ "extras": { "Diffuse": [1, 0, 0] } }));
     let scene = g.load_default();
-    assert!(!scene.materials[0].diffuse_override);
+    assert!(!scene.materials()[0].diffuse_override);
     assert!(
-        scene.warnings.iter().any(|w| w.contains("\"Diffuse\"") && w.contains("\"diffuse\"")),
+        scene.warnings().iter().any(|w| w.contains("\"Diffuse\"") && w.contains("\"diffuse\"")),
         "{:?}",
-        scene.warnings
+        scene.warnings()
     );
 }
 
@@ -121,18 +122,18 @@ fn emissive_factor_times_strength_and_its_texture() {
     g.use_extension("KHR_materials_emissive_strength");
     one_triangle(&mut g);
     let scene = g.load_default();
-    let m = &scene.materials[0];
+    let m = &scene.materials()[0];
     assert_eq!(m.emissive, Vec3::new(4.0, 2.0, 1.0));
     let t = m.emissive_texture.expect("emissive texture");
     assert_eq!(t.texture, 0);
     assert!(m.texture.is_none());
     // The emissive texture reads TEXCOORD_1; no base color texture, so no base uvs.
-    assert!(scene.base_uvs.is_empty());
-    assert_eq!(scene.emissive_uvs, vec![[Vec2::splat(0.5); 3]]);
+    assert!(scene.triangles().base_uvs.is_empty());
+    assert_eq!(scene.triangles().emissive_uvs, vec![[Vec2::splat(0.5); 3]]);
     assert!(
-        scene.warnings.is_empty() || scene.warnings.iter().all(|w| !w.contains("emissive")),
+        scene.warnings().is_empty() || scene.warnings().iter().all(|w| !w.contains("emissive")),
         "{:?}",
-        scene.warnings
+        scene.warnings()
     );
 }
 
@@ -149,7 +150,7 @@ fn sampler_and_texture_transform_are_resolved() {
     g.use_extension("KHR_texture_transform");
     one_triangle(&mut g);
     let scene = g.load_default();
-    let t = scene.materials[0].texture.expect("base color texture");
+    let t = scene.materials()[0].texture.expect("base color texture");
     assert_eq!(t.sampler.wrap_s, Wrap::ClampToEdge);
     assert_eq!(t.sampler.wrap_t, Wrap::MirroredRepeat);
     assert_eq!(t.sampler.mag_filter, Filter::Nearest);
@@ -159,9 +160,9 @@ fn sampler_and_texture_transform_are_resolved() {
     let p = t.transform_uv(Vec2::new(1.0, 0.0));
     assert!((p - Vec2::new(0.5 + 2.0 * 0.3f32.cos(), 0.25 - 2.0 * 0.3f32.sin())).length() < 1e-6, "{p}");
     // The transform's texCoord (1) overrides the textureInfo's (0).
-    assert_eq!(scene.base_uvs, vec![[Vec2::splat(0.5); 3]]);
+    assert_eq!(scene.triangles().base_uvs, vec![[Vec2::splat(0.5); 3]]);
     // Texels as stored, row 0 at the top.
-    let tx = &scene.textures[0];
+    let tx = &scene.textures()[0];
     assert_eq!((tx.width, tx.height), (4, 2));
     assert_eq!(tx.texels[1], [60, 0, 7]);
     assert_eq!(tx.texels[4], [0, 100, 7]);
@@ -175,13 +176,13 @@ fn default_sampler_is_repeat_linear_and_uvs_follow_texcoord() {
     g.push("materials", json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": tex } } }));
     one_triangle(&mut g);
     let scene = g.load_default();
-    let t = scene.materials[0].texture.unwrap();
+    let t = scene.materials()[0].texture.unwrap();
     assert_eq!(
         (t.sampler.wrap_s, t.sampler.wrap_t, t.sampler.mag_filter),
         (Wrap::Repeat, Wrap::Repeat, Filter::Linear)
     );
     assert_eq!(t.transform, glam::Affine2::IDENTITY);
-    assert_eq!(scene.base_uvs, vec![[Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]]);
+    assert_eq!(scene.triangles().base_uvs, vec![[Vec2::ZERO, Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]]);
 }
 
 #[test]
@@ -197,12 +198,12 @@ fn an_image_used_twice_is_decoded_once() {
     );
     one_triangle(&mut g);
     let scene = g.load_default();
-    assert_eq!(scene.textures.len(), 1);
-    let (a, b) = (scene.materials[0].texture.unwrap(), scene.materials[1].texture.unwrap());
+    assert_eq!(scene.textures().len(), 1);
+    let (a, b) = (scene.materials()[0].texture.unwrap(), scene.materials()[1].texture.unwrap());
     assert_eq!((a.texture, b.texture), (0, 0));
     assert_eq!(b.sampler.wrap_s, Wrap::ClampToEdge);
     assert_eq!(a.sampler.wrap_s, Wrap::Repeat);
-    assert_eq!(scene.materials[1].emissive_texture.unwrap().texture, 0);
+    assert_eq!(scene.materials()[1].emissive_texture.unwrap().texture, 0);
 }
 
 #[test]
@@ -214,16 +215,16 @@ fn images_no_material_color_slot_uses_are_not_decoded() {
     g.push("materials", json!({ "normalTexture": { "index": tex }, "occlusionTexture": { "index": tex } }));
     one_triangle(&mut g);
     let scene = g.load_default();
-    assert!(scene.textures.is_empty());
+    assert!(scene.textures().is_empty());
 }
 
 /// A broken image costs its texture, not the picture: one warning naming it.
 fn load_warning(g: &Gltf) -> String {
     let scene = g.load(&defaults()).unwrap();
-    assert!(scene.textures.is_empty());
-    assert!(scene.materials.iter().all(|m| m.texture.is_none()), "the material falls back to no texture");
-    let w: Vec<&String> = scene.warnings.iter().filter(|w| w.contains("image 0")).collect();
-    assert_eq!(w.len(), 1, "{:?}", scene.warnings);
+    assert!(scene.textures().is_empty());
+    assert!(scene.materials().iter().all(|m| m.texture.is_none()), "the material falls back to no texture");
+    let w: Vec<&String> = scene.warnings().iter().filter(|w| w.contains("image 0")).collect();
+    assert_eq!(w.len(), 1, "{:?}", scene.warnings());
     w[0].clone()
 }
 
@@ -291,8 +292,8 @@ fn sixteen_bit_and_grey_images_become_8_bit_rgb() {
     );
     one_triangle(&mut g);
     let scene = g.load_default();
-    assert_eq!(scene.textures[0].texels, vec![[255, 128, 0], [0, 128, 0]]);
-    assert_eq!(scene.textures[1].texels, vec![[200, 200, 200], [50, 50, 50]]);
+    assert_eq!(scene.textures()[0].texels, vec![[255, 128, 0], [0, 128, 0]]);
+    assert_eq!(scene.textures()[1].texels, vec![[200, 200, 200], [50, 50, 50]]);
 }
 
 #[test]
@@ -303,8 +304,8 @@ fn missing_texcoord_set_gives_zero_uvs_and_a_warning() {
     g.push("materials", json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": tex, "texCoord": 3 } } }));
     one_triangle(&mut g);
     let scene = g.load_default();
-    assert_eq!(scene.base_uvs, vec![[Vec2::ZERO; 3]]);
-    assert!(scene.warnings.iter().any(|w| w.contains("TEXCOORD_3")), "{:?}", scene.warnings);
+    assert_eq!(scene.triangles().base_uvs, vec![[Vec2::ZERO; 3]]);
+    assert!(scene.warnings().iter().any(|w| w.contains("TEXCOORD_3")), "{:?}", scene.warnings());
 }
 
 #[test]
@@ -313,7 +314,8 @@ fn vertex_color_multiplies_base_color_but_not_overrides() {
         json!({ "pbrMetallicRoughness": { "baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0 },
         "extras": { "ambient": [0.1, 0.1, 0.1] } }),
     );
-    let m = &g.load_default().materials[0];
+    let scene = g.load_default();
+    let m = &scene.materials()[0];
     let p = m.phong(Vec3::new(1.0, 0.0, 0.0));
     assert_close!(p.diffuse, Vec3::new(0.5, 0.0, 0.0) / PI);
     assert_eq!(p.ambient, Vec3::splat(0.1));

@@ -127,10 +127,11 @@ fn check(bytes: &[u8], what: &str) {
 fn the_feature_file_itself_loads() {
     let g = everything();
     let scene = strahl_scene::load_bytes(&g.to_glb(), Path::new("x.glb"), Path::new("."), &defaults()).unwrap();
-    assert_eq!(scene.stats.instances, 2);
-    assert_eq!(scene.lights.len(), 1);
-    assert_eq!(scene.textures.len(), 1);
-    assert!(!scene.base_uvs.is_empty() && !scene.colors.is_empty());
+    assert_eq!(scene.stats().instances, 2);
+    assert_eq!(scene.lights().len(), 1);
+    assert_eq!(scene.textures().len(), 1);
+    let baked = scene.to_baked();
+    assert!(!baked.triangles().base_uvs.is_empty() && !baked.triangles().colors.is_empty());
 }
 
 #[test]

@@ -22,7 +22,7 @@ mod texture_sample;
 pub use camera_rays::CameraRays;
 pub use film::Film;
 pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_window, spot_falloff};
-pub use render::{RayCounts, Renderer, render};
+pub use render::{RayCounts, Renderer, build_accel, render};
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};
 pub use texture_sample::{TexelDecode, srgb_to_linear};

@@ -3,8 +3,8 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use strahl_accel::{Bvh, Hit, Ray, offset_ray_origin};
-use strahl_scene::Scene;
+use strahl_accel::{Hit, Placement, Ray, SceneBvh, SceneHit, offset_ray_origin};
+use strahl_scene::{Scene, Triangles};
 
 use crate::lighting::{LightSample, light_factor, phong_terms};
 use crate::texture_sample::TexelDecode;
@@ -22,7 +22,7 @@ pub struct RayCounts {
 /// whatever rayon pool it runs in.
 pub fn render(
     scene: &Scene,
-    bvh: &Bvh,
+    bvh: &SceneBvh,
     settings: &RenderSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> (Film, RayCounts) {
@@ -41,17 +41,40 @@ pub fn render(
     (Film { width: settings.width, height: settings.height, pixels }, counts)
 }
 
+/// The acceleration structure for `scene`: its world-space triangles, one
+/// bottom-level BVH per instanced mesh, its instances. Parallel.
+pub fn build_accel(scene: &Scene) -> SceneBvh {
+    let meshes: Vec<&[[Vec3; 3]]> = scene.meshes().iter().map(|m| m.positions.as_slice()).collect();
+    let instances: Vec<Placement> =
+        scene.instances().iter().map(|i| Placement { mesh: i.mesh(), object_to_world: *i.object_to_world() }).collect();
+    SceneBvh::build(scene.positions(), &meshes, &instances)
+}
+
 /// A row's camera rays and their hits, reused from row to row by a thread.
 #[derive(Default)]
 pub struct RowScratch {
     rays: Vec<Ray>,
+    /// Hits of the single-level path (no instances).
     hits: Vec<Option<Hit>>,
+    /// Hits through both levels.
+    scene_hits: Vec<Option<SceneHit>>,
+}
+
+/// A hit's surface in world space, computed once for the winning hit.
+struct Surface {
+    /// World-space hit point.
+    p: Vec3,
+    /// Unit geometric normal in world space, in the orientation of the
+    /// triangle's winding (zero for a degenerate triangle).
+    geometric: Vec3,
+    /// Interpolated vertex normal in world space, unit length or zero.
+    interpolated: Vec3,
 }
 
 /// Everything one pixel needs, shared read-only by all threads.
 pub struct Renderer<'a> {
     scene: &'a Scene,
-    bvh: &'a Bvh,
+    bvh: &'a SceneBvh,
     settings: &'a RenderSettings,
     camera: CameraRays,
     base_decode: TexelDecode,
@@ -61,8 +84,8 @@ pub struct Renderer<'a> {
 }
 
 impl<'a> Renderer<'a> {
-    pub fn new(scene: &'a Scene, bvh: &'a Bvh, settings: &'a RenderSettings) -> Self {
-        let ambient_intensity = scene.lights.iter().map(|l| l.ambient).sum::<Vec3>() + settings.ambient;
+    pub fn new(scene: &'a Scene, bvh: &'a SceneBvh, settings: &'a RenderSettings) -> Self {
+        let ambient_intensity = scene.lights().iter().map(|l| l.ambient).sum::<Vec3>() + settings.ambient;
         Renderer {
             scene,
             bvh,
@@ -86,44 +109,95 @@ impl<'a> Renderer<'a> {
             pixel_samples(i, j, self.settings.spp, |u, v| scratch.rays.push(self.camera.ray(i, j, u, v)));
         }
         debug_assert_eq!(scratch.rays.len(), row.len() * spp);
-        scratch.hits.resize(scratch.rays.len(), None);
-        self.bvh.closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.hits);
-        let samples = scratch.rays.chunks_exact(spp).zip(scratch.hits.chunks_exact(spp));
-        for (px, (rays, hits)) in row.iter_mut().zip(samples) {
-            let mut sum = Vec3::ZERO;
-            let mut covered = 0u32;
-            for (ray, hit) in rays.iter().zip(hits) {
-                match hit {
-                    Some(hit) => {
-                        sum += self.shade(ray, hit, shadow_rays);
-                        covered += 1;
-                    }
-                    None => sum += self.settings.background,
-                }
+        if self.bvh.has_instances() {
+            scratch.scene_hits.resize(scratch.rays.len(), None);
+            self.bvh.closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.scene_hits);
+            let samples = scratch.rays.chunks_exact(spp).zip(scratch.scene_hits.chunks_exact(spp));
+            for (px, (rays, hits)) in row.iter_mut().zip(samples) {
+                *px = self.pixel(rays, hits.iter().map(|h| h.map(|h| (h.instance, h.hit))), shadow_rays);
             }
-            let n = spp as f32;
-            let c = sum / n;
-            *px = [c.x, c.y, c.z, covered as f32 / n];
+        } else {
+            // The single-level fast path: the world BVH's interleaved batch.
+            scratch.hits.resize(scratch.rays.len(), None);
+            self.bvh.world().closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.hits);
+            let samples = scratch.rays.chunks_exact(spp).zip(scratch.hits.chunks_exact(spp));
+            for (px, (rays, hits)) in row.iter_mut().zip(samples) {
+                *px = self.pixel(rays, hits.iter().map(|h| h.map(|h| (None, h))), shadow_rays);
+            }
         }
     }
 
-    /// The shaded color of the nearest hit, or `None` for a miss.
-    pub fn trace(&self, ray: &Ray, shadow_rays: &mut u64) -> Option<Vec3> {
-        let hit = self.bvh.closest_hit(ray, f32::INFINITY)?;
-        Some(self.shade(ray, &hit, shadow_rays))
+    /// One pixel from its samples' rays and hits: the average color and the
+    /// covered fraction.
+    #[inline(always)]
+    fn pixel(
+        &self,
+        rays: &[Ray],
+        hits: impl Iterator<Item = Option<(Option<u32>, Hit)>>,
+        shadow_rays: &mut u64,
+    ) -> [f32; 4] {
+        let mut sum = Vec3::ZERO;
+        let mut covered = 0u32;
+        for (ray, hit) in rays.iter().zip(hits) {
+            match hit {
+                Some((instance, hit)) => {
+                    sum += self.shade(ray, instance, &hit, shadow_rays);
+                    covered += 1;
+                }
+                None => sum += self.settings.background,
+            }
+        }
+        let n = rays.len() as f32;
+        let c = sum / n;
+        [c.x, c.y, c.z, covered as f32 / n]
     }
 
-    fn shade(&self, ray: &Ray, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
+    /// The triangles a hit indexes: the world-space ones, or the instance's
+    /// mesh (object space) and the instance.
+    #[inline(always)]
+    fn triangles_of(&self, instance: Option<u32>) -> (&'a Triangles, Option<&'a strahl_scene::Instance>) {
         let scene = self.scene;
-        let t = hit.triangle as usize;
-        let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
-        let [v0, v1, v2] = scene.positions[t];
+        match instance {
+            None => (scene.triangles(), None),
+            Some(i) => {
+                let inst = &scene.instances()[i as usize];
+                (&scene.meshes()[inst.mesh() as usize], Some(inst))
+            }
+        }
+    }
+
+    /// Position and normals of a hit in world space. For an instance, the
+    /// object-space ones through its matrices: the point by
+    /// `object_to_world`, both normals by the inverse-transpose,
+    /// normalized. The object-space geometric normal through the
+    /// inverse-transpose keeps its side even for a mirrored instance,
+    /// which is what the baked triangles get by their flipped winding.
+    #[inline(always)]
+    fn surface(tris: &Triangles, instance: Option<&strahl_scene::Instance>, t: usize, w: Vec3) -> Surface {
+        let [v0, v1, v2] = tris.positions[t];
         let p = v0 * w.x + v1 * w.y + v2 * w.z;
         let geometric = (v1 - v0).cross(v2 - v0).normalize_or_zero();
+        let [n0, n1, n2] = tris.normals[t];
+        let interpolated = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
+        match instance {
+            None => Surface { p, geometric, interpolated },
+            Some(i) => Surface {
+                p: i.point_to_world(p),
+                geometric: i.normal_to_world(geometric),
+                interpolated: i.normal_to_world(interpolated),
+            },
+        }
+    }
+
+    fn shade(&self, ray: &Ray, instance: Option<u32>, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
+        let scene = self.scene;
+        let (tris, inst) = self.triangles_of(instance);
+        let t = hit.triangle as usize;
+        let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
+        let Surface { p, geometric, interpolated } = Self::surface(tris, inst, t, w);
 
         // Steps 1–2: interpolated normal, turned toward the eye.
-        let [n0, n1, n2] = scene.normals[t];
-        let mut n = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
+        let mut n = interpolated;
         if n == Vec3::ZERO {
             n = geometric;
         }
@@ -132,8 +206,8 @@ impl<'a> Renderer<'a> {
             n = -n;
         }
 
-        let material = &scene.materials[scene.material_ids[t] as usize];
-        let vertex_color = match scene.colors.get(t) {
+        let material = &scene.materials()[tris.material_ids[t] as usize];
+        let vertex_color = match tris.colors.get(t) {
             Some(c) => interpolate3(c, w),
             None => Vec3::ONE,
         };
@@ -141,7 +215,7 @@ impl<'a> Renderer<'a> {
 
         // Step 6: ambient over every light, visible or not.
         let mut color = self.ambient_intensity * phong.ambient;
-        for light in &scene.lights {
+        for light in scene.lights() {
             if light.diffuse == Vec3::ZERO && light.specular == Vec3::ZERO {
                 continue;
             }
@@ -164,15 +238,15 @@ impl<'a> Renderer<'a> {
 
         // Step 7: the texture modulates the whole color.
         if let Some(tex) = &material.texture {
-            let uv = scene.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
-            color *= self.base_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
+            let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
+            color *= self.base_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
         }
 
         // Step 8: emission, unmodulated and unshadowed.
         let mut emissive = material.emissive;
         if let Some(tex) = &material.emissive_texture {
-            let uv = scene.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
-            emissive *= self.emissive_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
+            let uv = tris.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
+            emissive *= self.emissive_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
         }
         color + emissive
     }

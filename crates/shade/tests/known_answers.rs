@@ -3,11 +3,10 @@
 use std::f32::consts::FRAC_1_SQRT_2;
 
 use glam::{Affine2, Affine3A, Vec2, Vec3};
-use strahl_accel::Bvh;
 use strahl_scene::{
-    Camera, Filter, LightKind, Lightsource, Material, Projection, Sampler, Scene, Texture, TextureRef, Wrap,
+    Camera, Filter, LightKind, Lightsource, Material, Projection, Sampler, Scene, SceneParts, Texture, TextureRef, Wrap,
 };
-use strahl_shade::{RenderSettings, TextureDecode, render};
+use strahl_shade::{RenderSettings, TextureDecode, build_accel, render};
 
 /// A camera at `eye` looking down −Z.
 fn camera_at(eye: Vec3) -> Camera {
@@ -29,7 +28,7 @@ fn look_from(eye: Vec3, target: Vec3) -> Affine3A {
 
 /// A 2 × 2 quad in the plane z = `z`, facing +Z (or −Z when `flipped`),
 /// with uvs (0,0) top-left to (1,1) bottom-right.
-fn quad(scene: &mut Scene, z: f32, half: f32, flipped: bool, material: u32) {
+fn quad(scene: &mut SceneParts, z: f32, half: f32, flipped: bool, material: u32) {
     let p = |x: f32, y: f32| Vec3::new(x * half, y * half, z);
     let uv = |x: f32, y: f32| Vec2::new((x + 1.0) / 2.0, (1.0 - y) / 2.0);
     let corners = [[(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0)], [(-1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]];
@@ -38,10 +37,10 @@ fn quad(scene: &mut Scene, z: f32, half: f32, flipped: bool, material: u32) {
         if flipped {
             tri.swap(1, 2);
         }
-        scene.positions.push(tri.map(|(x, y)| p(x, y)));
-        scene.normals.push([normal; 3]);
-        scene.base_uvs.push(tri.map(|(x, y)| uv(x, y)));
-        scene.material_ids.push(material);
+        scene.triangles.positions.push(tri.map(|(x, y)| p(x, y)));
+        scene.triangles.normals.push([normal; 3]);
+        scene.triangles.base_uvs.push(tri.map(|(x, y)| uv(x, y)));
+        scene.triangles.material_ids.push(material);
     }
 }
 
@@ -59,17 +58,19 @@ fn point_light(position: Vec3, diffuse: f32, specular: f32, ambient: f32) -> Lig
     }
 }
 
-fn scene(materials: Vec<Material>, lights: Vec<Lightsource>) -> Scene {
-    Scene { materials, lights, cameras: vec![camera_at(Vec3::new(0.0, 0.0, 5.0))], ..Scene::default() }
+/// The parts of a scene to fill by hand; [`center_pixel`] checks them.
+fn scene(materials: Vec<Material>, lights: Vec<Lightsource>) -> SceneParts {
+    SceneParts { materials, lights, cameras: vec![camera_at(Vec3::new(0.0, 0.0, 5.0))], ..SceneParts::default() }
 }
 
 /// The center pixel of a 1 × 1 image looks exactly down the camera's −Z.
-fn center_pixel(scene: &Scene, settings: RenderSettings) -> [f32; 4] {
-    let bvh = Bvh::build(&scene.positions);
-    render(scene, &bvh, &RenderSettings { width: 1, height: 1, ..settings }, &|_, _| {}).0.pixels[0]
+fn center_pixel(parts: &SceneParts, settings: RenderSettings) -> [f32; 4] {
+    let scene = Scene::try_new(parts.clone()).expect("a consistent scene");
+    let bvh = build_accel(&scene);
+    render(&scene, &bvh, &RenderSettings { width: 1, height: 1, ..settings }, &|_, _| {}).0.pixels[0]
 }
 
-fn center(scene: &Scene) -> [f32; 4] {
+fn center(scene: &SceneParts) -> [f32; 4] {
     center_pixel(scene, RenderSettings::default())
 }
 
@@ -96,10 +97,10 @@ fn back_face_is_shaded_with_the_flipped_normal() {
     let mut front = scene(vec![matte(0.1, 0.5)], vec![point_light(Vec3::new(0.0, 0.0, 2.0), 1.0, 0.0, 0.2)]);
     quad(&mut front, 0.0, 1.0, false, 0);
     let mut back = front.clone();
-    back.positions.clear();
-    back.normals.clear();
-    back.base_uvs.clear();
-    back.material_ids.clear();
+    back.triangles.positions.clear();
+    back.triangles.normals.clear();
+    back.triangles.base_uvs.clear();
+    back.triangles.material_ids.clear();
     quad(&mut back, 0.0, 1.0, true, 0);
     assert_eq!(center(&front), center(&back));
 }
@@ -139,10 +140,10 @@ fn ambient_counts_for_a_shadowed_light() {
     quad(&mut s, 0.0, 1.0, false, 0);
     // A blocker between the light and the quad, but not between the eye
     // and the hit point: a small quad seen edge-on is enough, so tilt it.
-    s.positions.push([Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, -1.0, 1.0), Vec3::new(0.0, 1.0, 1.5)]);
-    s.normals.push([Vec3::Z; 3]);
-    s.base_uvs.push([Vec2::ZERO; 3]);
-    s.material_ids.push(0);
+    s.triangles.positions.push([Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, -1.0, 1.0), Vec3::new(0.0, 1.0, 1.5)]);
+    s.triangles.normals.push([Vec3::Z; 3]);
+    s.triangles.base_uvs.push([Vec2::ZERO; 3]);
+    s.triangles.material_ids.push(0);
     // Move the eye aside so that it sees the hit point past the blocker.
     s.cameras[0].world_from_camera = look_from(Vec3::new(3.0, 0.0, 0.5), Vec3::ZERO);
     let px = center(&s);
@@ -214,10 +215,14 @@ fn directional_light_has_no_falloff_and_casts_shadows() {
     quad(&mut s, 0.0, 1.0, false, 0);
     close(center(&s)[0], 0.8);
     // A far-away blocker toward the sun shadows it.
-    s.positions.push([Vec3::new(-50.0, 30.0, 80.0), Vec3::new(50.0, 30.0, 80.0), Vec3::new(0.0, 110.0, 80.0)]);
-    s.normals.push([Vec3::Z; 3]);
-    s.base_uvs.push([Vec2::ZERO; 3]);
-    s.material_ids.push(0);
+    s.triangles.positions.push([
+        Vec3::new(-50.0, 30.0, 80.0),
+        Vec3::new(50.0, 30.0, 80.0),
+        Vec3::new(0.0, 110.0, 80.0),
+    ]);
+    s.triangles.normals.push([Vec3::Z; 3]);
+    s.triangles.base_uvs.push([Vec2::ZERO; 3]);
+    s.triangles.material_ids.push(0);
     close(center(&s)[0], 0.0);
 }
 
@@ -255,7 +260,7 @@ fn vertex_color_multiplies_base_color_before_mapping() {
     let m = Material::from_pbr("pbr", Vec3::new(1.0, 0.5, 0.25), 0.0, 1.0);
     let mut s = scene(vec![m], vec![light]);
     quad(&mut s, 0.0, 1.0, false, 0);
-    s.colors = vec![[Vec3::new(0.5, 1.0, 2.0); 3]; 2];
+    s.triangles.colors = vec![[Vec3::new(0.5, 1.0, 2.0); 3]; 2];
     let px = center(&s);
     close(px[0], 0.5);
     close(px[1], 0.5);
@@ -280,10 +285,10 @@ fn coverage_is_the_fraction_of_samples_that_hit() {
     let light = point_light(Vec3::new(0.0, 0.0, 2.0), 0.0, 0.0, 1.0);
     let mut s = scene(vec![matte(1.0, 0.0)], vec![light]);
     let far = 10.0;
-    s.positions.push([Vec3::new(-far, -far, 0.0), Vec3::new(0.0, -far, 0.0), Vec3::new(0.0, far, 0.0)]);
-    s.positions.push([Vec3::new(-far, -far, 0.0), Vec3::new(0.0, far, 0.0), Vec3::new(-far, far, 0.0)]);
-    s.normals = vec![[Vec3::Z; 3]; 2];
-    s.material_ids = vec![0; 2];
+    s.triangles.positions.push([Vec3::new(-far, -far, 0.0), Vec3::new(0.0, -far, 0.0), Vec3::new(0.0, far, 0.0)]);
+    s.triangles.positions.push([Vec3::new(-far, -far, 0.0), Vec3::new(0.0, far, 0.0), Vec3::new(-far, far, 0.0)]);
+    s.triangles.normals = vec![[Vec3::Z; 3]; 2];
+    s.triangles.material_ids = vec![0; 2];
     let px = center_pixel(&s, RenderSettings { spp: 16, ..Default::default() });
     assert_eq!(px[3], 0.5, "16 stratified samples on a 4 × 4 grid: 8 hit");
     close(px[0], 0.5);
@@ -300,7 +305,8 @@ fn same_bits_with_one_and_two_threads() {
     );
     quad(&mut s, 0.0, 1.5, false, 0);
     quad(&mut s, 0.5, 0.4, false, 1);
-    let bvh = Bvh::build(&s.positions);
+    let s = Scene::try_new(s).unwrap();
+    let bvh = build_accel(&s);
     let settings = RenderSettings { width: 37, height: 23, spp: 4, ..Default::default() };
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

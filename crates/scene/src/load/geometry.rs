@@ -1,23 +1,20 @@
-//! Places decoded primitives into the world: one flat array entry per
-//! triangle, positions through the world matrix, vertex normals through its
+//! Places decoded primitives by a matrix: one [`Triangles`] entry per
+//! triangle, positions through the matrix, vertex normals through its
 //! inverse-transpose (renormalized), winding flipped where the determinant
-//! is negative. Runs in parallel over draws, and over chunks of big ones,
-//! each writing its own slice of pre-sized output arrays.
+//! is negative. Used for the baked world-space triangles (each draw's world
+//! matrix) and for each instanced mesh (the identity: object space). Runs in
+//! parallel over jobs, and over chunks of big ones, each writing its own
+//! slice of pre-sized output arrays.
 use glam::{Affine3A, Mat3A, Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::primitive::Primitive;
-use super::walk::Draw;
+use crate::Triangles;
 
-/// The per-triangle arrays of [`crate::Scene`].
+/// Triangles placed by [`assemble`], and what went wrong on the way.
 #[derive(Default)]
-pub(crate) struct Triangles {
-    pub positions: Vec<[Vec3; 3]>,
-    pub normals: Vec<[Vec3; 3]>,
-    pub base_uvs: Vec<[Vec2; 3]>,
-    pub emissive_uvs: Vec<[Vec2; 3]>,
-    pub colors: Vec<[Vec3; 3]>,
-    pub material_ids: Vec<u32>,
+pub(crate) struct Assembled {
+    pub triangles: Triangles,
     /// Vertex normals that were not finite or zero after the transform,
     /// replaced by the geometric normal.
     pub bad_normals: usize,
@@ -143,17 +140,15 @@ fn fill(p: &Placed<'_>, start: usize, out: Out<'_>) -> usize {
     bad
 }
 
-/// Every draw of every primitive, in draw order. `meshes[m]` holds the
-/// decoded primitives of mesh `m` (empty for meshes not drawn).
-pub(crate) fn assemble(draws: &[Draw], meshes: &[Vec<Primitive>]) -> Result<Triangles, String> {
-    let jobs: Vec<(&Primitive, &glam::Mat4)> =
-        draws.iter().flat_map(|d| meshes.get(d.mesh).into_iter().flatten().map(move |p| (p, &d.world))).collect();
+/// Every job's primitive placed by its matrix, in job order.
+pub(crate) fn assemble(jobs: &[(&Primitive, &glam::Mat4)]) -> Result<Assembled, String> {
     let total = jobs.iter().fold(0usize, |n, (p, _)| n.saturating_add(p.triangles.len()));
     let want_base = jobs.iter().any(|(p, _)| p.wants_base_uvs);
     let want_emissive = jobs.iter().any(|(p, _)| p.wants_emissive_uvs);
     let want_colors = jobs.iter().any(|(p, _)| p.colors.is_some());
 
-    let mut t = Triangles::default();
+    let mut out = Assembled::default();
+    let t = &mut out.triangles;
     let bytes_per = 2 * 36 + 4 + 24 * (want_base as usize + want_emissive as usize) + 36 * want_colors as usize;
     let too_big = || {
         format!(
@@ -190,7 +185,7 @@ pub(crate) fn assemble(draws: &[Draw], meshes: &[Vec<Primitive>]) -> Result<Tria
         material_ids: &mut t.material_ids,
     };
     let mut tasks = Vec::with_capacity(jobs.len());
-    for (prim, world) in &jobs {
+    for (prim, world) in jobs {
         let (mine, after) = rest.split_at(prim.triangles.len());
         rest = after;
         tasks.push((*prim, *world, mine));
@@ -216,9 +211,9 @@ pub(crate) fn assemble(draws: &[Draw], meshes: &[Vec<Primitive>]) -> Result<Tria
             (bad, singular as usize)
         })
         .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-    t.bad_normals = bad;
-    t.singular_draws = singular;
-    Ok(t)
+    out.bad_normals = bad;
+    out.singular_draws = singular;
+    Ok(out)
 }
 
 fn reserve<T>(v: &mut Vec<T>, n: usize) -> Result<(), std::collections::TryReserveError> {

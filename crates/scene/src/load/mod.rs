@@ -9,6 +9,7 @@ mod geometry;
 mod instancing;
 mod lights;
 mod materials;
+mod plan;
 mod primitive;
 mod source;
 mod textures;
@@ -18,12 +19,12 @@ mod warnings;
 
 use std::path::Path;
 
-pub use budget::{BYTES_PER_TRIANGLE, human_bytes};
+pub use budget::{BYTES_PER_INSTANCE, BYTES_PER_TRIANGLE, human_bytes};
 pub use camera::{AUTOMATIC_YFOV_DEGREES, automatic_camera};
 pub use source::{IGNORED_EXTENSIONS, SUPPORTED_EXTENSIONS};
 pub use textures::{MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, khr_texture_transform};
 
-use crate::{LightUnits, Lightsource, LoadError, Scene, SceneStats};
+use crate::{Instance, LightUnits, Lightsource, LoadError, Scene, SceneParts, SceneStats};
 use warnings::Warnings;
 
 /// What to load from a file.
@@ -70,13 +71,21 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
 
     let scene_index = select_scene(root, options.scene).map_err(fail)?;
     let walked = walk::walk(root, scene_index, &buffers, &mut warnings).map_err(fail)?;
+    for d in &walked.draws {
+        if d.mesh >= root.meshes.len() {
+            return Err(fail(format!("mesh {} does not exist", d.mesh)));
+        }
+    }
+    let plan = plan::plan(&walked.draws, root.meshes.len());
     if let Some(limit) = options.max_memory {
-        let triangles = budget::triangles(root, &walked.draws);
-        let need = triangles.saturating_mul(BYTES_PER_TRIANGLE);
-        if need > limit {
+        let need = budget::bytes(root, &plan);
+        if need.bytes > limit {
             return Err(fail(format!(
-                "the scene would need about {} for {triangles} triangles (counted from its accessors), more than the memory limit of {} (--max-memory)",
-                human_bytes(need),
+                "the scene would need about {} for {} triangles ({} of them held once for {} instance(s)), counted from its accessors, more than the memory limit of {} (--max-memory)",
+                human_bytes(need.bytes),
+                need.triangles,
+                need.instanced_triangles,
+                plan.instances.len(),
                 human_bytes(limit)
             )));
         }
@@ -88,9 +97,6 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
     let mut decoded = vec![false; root.meshes.len()];
     let mut findings = primitive::Findings::default();
     for d in &walked.draws {
-        if d.mesh >= meshes.len() {
-            return Err(fail(format!("mesh {} does not exist", d.mesh)));
-        }
         if !decoded[d.mesh] {
             decoded[d.mesh] = true;
             meshes[d.mesh] = primitive::decode_mesh(root, &buffers, d.mesh, &mut table, &mut findings).map_err(fail)?;
@@ -124,38 +130,51 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
             }
         }
     }
-    let triangles = geometry::assemble(&walked.draws, &meshes).map_err(fail)?;
+    // Baked: every primitive of every draw through its world matrix.
+    let baked: Vec<(&primitive::Primitive, &glam::Mat4)> =
+        plan.baked.iter().flat_map(|d| meshes[d.mesh].iter().map(move |p| (p, &d.world))).collect();
+    let mut assembled = vec![geometry::assemble(&baked).map_err(fail)?];
+    drop(baked);
+    // Instanced: each mesh once, in object space.
+    for &m in &plan.meshes {
+        let jobs: Vec<_> = meshes[m].iter().map(|p| (p, &glam::Mat4::IDENTITY)).collect();
+        assembled.push(geometry::assemble(&jobs).map_err(fail)?);
+    }
     drop(meshes);
-    if triangles.bad_normals > 0 {
+    let bad_normals: usize = assembled.iter().map(|a| a.bad_normals).sum();
+    if bad_normals > 0 {
         warnings.push(format!(
-            "{} vertex normal(s) were not finite or zero; the triangle's geometric normal is used there",
-            triangles.bad_normals
+            "{bad_normals} vertex normal(s) were not finite or zero; the triangle's geometric normal is used there"
         ));
     }
-    let degenerate = triangles.positions.iter().filter(|t| t.iter().all(|p| p.is_finite()) && is_degenerate(t)).count();
+    let degenerate: usize = assembled
+        .iter()
+        .map(|a| a.triangles.positions.iter().filter(|t| t.iter().all(|p| p.is_finite()) && is_degenerate(t)).count())
+        .sum();
     if degenerate > 0 {
         warnings.push(format!("{degenerate} degenerate (zero-area) triangle(s) can never be hit"));
     }
-    if triangles.positions.is_empty() {
+    if assembled.iter().all(|a| a.triangles.is_empty()) {
         warnings.push("the scene has no triangles: the image shows only the background");
     }
-    if triangles.singular_draws > 0 {
+    let instances: Vec<Instance> = plan.instances.iter().map(|&(m, d)| Instance::new(m, d.world)).collect();
+    let singular_draws = assembled[0].singular_draws + instances.iter().filter(|i| !i.is_invertible()).count();
+    if singular_draws > 0 {
         warnings.push(format!(
-            "{} draw(s) have a singular world matrix; their triangles are shaded flat",
-            triangles.singular_draws
+            "{singular_draws} draw(s) have a singular world matrix; their triangles are shaded flat (instances: never hit)"
         ));
     }
+    let mut assembled = assembled.into_iter().map(|a| a.triangles);
+    let world_triangles = assembled.next().unwrap_or_default();
+    let instanced_meshes: Vec<_> = assembled.collect();
 
     let mut lights = lights::map_all(root, &walked.lights, options.light_units, &mut warnings).map_err(fail)?;
     let named = camera::map_all(root, &walked.cameras, &mut warnings).map_err(fail)?;
 
-    let mut scene = Scene {
-        positions: triangles.positions,
-        normals: triangles.normals,
-        base_uvs: triangles.base_uvs,
-        emissive_uvs: triangles.emissive_uvs,
-        colors: triangles.colors,
-        material_ids: triangles.material_ids,
+    let mut parts = SceneParts {
+        triangles: world_triangles,
+        meshes: instanced_meshes,
+        instances,
         materials: table.materials,
         textures,
         lights: Vec::new(),
@@ -178,21 +197,26 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
                 return Err(fail(format!("no camera is named '{n}': the scene has no cameras")));
             }
         }
-        scene.cameras.push(automatic_camera(scene.bounds()));
-        scene.camera = 0;
+        // Bounds through a scene checked so far (one placeholder camera).
+        parts.cameras.push(automatic_camera(None));
+        let unlit = Scene::try_new(parts).map_err(|e| fail(e.to_string()))?;
+        let bounds = unlit.bounds();
+        parts = unlit.into_parts();
+        parts.cameras = vec![automatic_camera(bounds)];
+        parts.camera = 0;
         warnings.push("the scene has no camera: an automatic camera frames the scene from +Z");
     } else {
-        scene.camera = camera::select(&named, options.camera.as_ref()).map_err(fail)?;
-        scene.cameras = named.into_iter().map(|c| c.camera).collect();
+        parts.camera = camera::select(&named, options.camera.as_ref()).map_err(fail)?;
+        parts.cameras = named.into_iter().map(|c| c.camera).collect();
     }
 
     if lights.is_empty() && options.headlight {
-        lights.push(Lightsource::headlight(scene.active_camera().position()));
+        lights.push(Lightsource::headlight(parts.cameras[parts.camera].position()));
         warnings.push("the scene has no lights: a headlight was added at the camera");
     }
-    scene.lights = lights;
-    scene.warnings = warnings.into_vec();
-    Ok(scene)
+    parts.lights = lights;
+    parts.warnings = warnings.into_vec();
+    Scene::try_new(parts).map_err(|e| fail(e.to_string()))
 }
 
 fn is_degenerate([a, b, c]: &[glam::Vec3; 3]) -> bool {
