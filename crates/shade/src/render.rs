@@ -168,25 +168,29 @@ impl<'a> Renderer<'a> {
 
     /// Position and normals of a hit in world space. For an instance, the
     /// object-space ones through its matrices: the point by
-    /// `object_to_world`, both normals by the inverse-transpose,
-    /// normalized. The object-space geometric normal through the
-    /// inverse-transpose keeps its side even for a mirrored instance,
-    /// which is what the baked triangles get by their flipped winding.
+    /// `object_to_world`; the vertex normals each by the inverse-transpose
+    /// and normalized before they are interpolated (as the baked triangles
+    /// have them, so that non-uniform scale shades the same); the geometric
+    /// normal by the inverse-transpose too, which keeps its side even for a
+    /// mirrored instance, as the baked triangles get by their flipped
+    /// winding.
     #[inline(always)]
     fn surface(tris: &Triangles, instance: Option<&strahl_scene::Instance>, t: usize, w: Vec3) -> Surface {
         let [v0, v1, v2] = tris.positions[t];
         let p = v0 * w.x + v1 * w.y + v2 * w.z;
         let geometric = (v1 - v0).cross(v2 - v0).normalize_or_zero();
-        let [n0, n1, n2] = tris.normals[t];
+        let mut normals = tris.normals[t];
+        let p = match instance {
+            None => p,
+            Some(i) => {
+                normals = normals.map(|n| i.normal_to_world(n));
+                i.point_to_world(p)
+            }
+        };
+        let [n0, n1, n2] = normals;
         let interpolated = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
-        match instance {
-            None => Surface { p, geometric, interpolated },
-            Some(i) => Surface {
-                p: i.point_to_world(p),
-                geometric: i.normal_to_world(geometric),
-                interpolated: i.normal_to_world(interpolated),
-            },
-        }
+        let geometric = instance.map_or(geometric, |i| i.normal_to_world(geometric));
+        Surface { p, geometric, interpolated }
     }
 
     fn shade(&self, ray: &Ray, instance: Option<u32>, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
