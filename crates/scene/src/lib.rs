@@ -8,10 +8,28 @@
 //! Camera, Lights, Materials); each is implemented in one documented
 //! function: [`Material::from_pbr`] and [`MaterialOverrides::apply`],
 //! [`Lightsource::from_punctual`] and [`LightOverrides::apply`],
-//! [`automatic_camera`], [`khr_texture_transform`].
+//! [`automatic_camera`], [`khr_texture_transform`]; section Time:
+//! [`animation::Sampler`] (interpolation and clamping).
 //! Loading never prints: problems that do not stop it are collected in
 //! [`Scene::warnings`].
+//!
+//! ## The Scene API
+//! A [`Scene`] is checked once when it is made ([`Scene::try_new`] from
+//! [`SceneParts`]; errors are [`SceneError`]) and read through accessors:
+//! [`Scene::triangles`] (world-space [`Triangles`], struct of arrays:
+//! positions, normals, base/emissive uvs, colors, material ids; optional
+//! arrays empty when unused), [`Scene::positions`], [`Scene::meshes`]
+//! (instanced meshes, object space), [`Scene::instances`] ([`Instance`]:
+//! mesh index, object-to-world, its inverse and normal matrix),
+//! [`Scene::materials`], [`Scene::textures`], [`Scene::lights`],
+//! [`Scene::cameras`], [`Scene::active_camera`], [`Scene::warnings`],
+//! [`Scene::stats`]. [`Scene::into_parts`] gives the parts back to change;
+//! [`Scene::to_baked`] bakes every instance into world space.
+//! A glTF mesh drawn more than once (several nodes, or
+//! EXT_mesh_gpu_instancing) is held once with one instance per draw; a mesh
+//! drawn once is baked into the world-space triangles (`load/plan.rs`).
 
+pub mod animation;
 mod bake;
 mod camera;
 mod error;
@@ -31,11 +49,11 @@ pub use extras::{LIGHT_KEYS, MATERIAL_KEYS};
 pub use instance::Instance;
 pub use light::{LUMINOUS_EFFICACY, LightKind, LightOverrides, LightUnits, Lightsource};
 pub use load::{
-    AUTOMATIC_YFOV_DEGREES, BYTES_PER_INSTANCE, BYTES_PER_TRIANGLE, CameraSelect, IGNORED_EXTENSIONS, LoadOptions,
-    MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, automatic_camera, human_bytes, khr_texture_transform, load,
-    load_bytes,
+    AUTOMATIC_YFOV_DEGREES, AnimationSelect, BYTES_PER_INSTANCE, BYTES_PER_TRIANGLE, CameraSelect, IGNORED_EXTENSIONS,
+    LoadOptions, MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, SceneFile, automatic_camera, human_bytes,
+    khr_texture_transform, load, load_bytes,
 };
-pub use material::{Material, MaterialOverrides, Phong};
+pub use material::{MAX_SHININESS, Material, MaterialOverrides, Phong};
 pub use scene::{Scene, SceneError, SceneParts, SceneStats};
 pub use summary::{
     CameraSummary, Counts, LightSummary, MaterialSummary, SceneSummary, TextureRefSummary, TextureSummary, summary,

@@ -45,9 +45,13 @@ pub fn render(
 /// bottom-level BVH per instanced mesh, its instances. Parallel.
 pub fn build_accel(scene: &Scene) -> SceneBvh {
     let meshes: Vec<&[[Vec3; 3]]> = scene.meshes().iter().map(|m| m.positions.as_slice()).collect();
-    let instances: Vec<Placement> =
-        scene.instances().iter().map(|i| Placement { mesh: i.mesh(), object_to_world: *i.object_to_world() }).collect();
-    SceneBvh::build(scene.positions(), &meshes, &instances)
+    SceneBvh::build(scene.positions(), &meshes, &placements(scene))
+}
+
+/// The scene's instances as the BVH takes them (for
+/// [`SceneBvh::place_instances`] when only instances moved).
+pub fn placements(scene: &Scene) -> Vec<Placement> {
+    scene.instances().iter().map(|i| Placement { mesh: i.mesh(), object_to_world: *i.object_to_world() }).collect()
 }
 
 /// A row's camera rays and their hits, reused from row to row by a thread.

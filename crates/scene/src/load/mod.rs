@@ -2,6 +2,7 @@
 //! what it finds by the contract (sections Input, Camera, Lights,
 //! Materials). Each step lives in its own module.
 mod accessor;
+mod animation;
 mod budget;
 mod buffers;
 mod camera;
@@ -9,8 +10,11 @@ mod geometry;
 mod instancing;
 mod lights;
 mod materials;
+mod morph;
 mod plan;
+mod pose;
 mod primitive;
+mod skin;
 mod source;
 mod textures;
 mod uri;
@@ -41,6 +45,25 @@ pub struct LoadOptions {
     /// take more than this many bytes ([`BYTES_PER_TRIANGLE`] each, counted
     /// from the accessors). `None`: no limit.
     pub max_memory: Option<u64>,
+    /// Directories besides the scene file's own directory tree that
+    /// external buffers and images may be read from (`--allow-path`). A
+    /// URI that resolves (after `..` and symbolic links) anywhere else is
+    /// an error that names it.
+    pub allow_paths: Vec<std::path::PathBuf>,
+    /// The time rendered, in seconds (`--time`, or `--frame` / `--fps`): the
+    /// file's animations are applied at it. `None`: nothing is animated,
+    /// nodes are as stored.
+    pub time: Option<f32>,
+    /// `--animation NAME|INDEX`: only this animation is applied; `None`: all.
+    pub animation: Option<AnimationSelect>,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AnimationSelect {
+    /// Index into the file's animations.
+    Index(usize),
+    /// The animation's name.
+    Name(String),
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -53,29 +76,57 @@ pub enum CameraSelect {
 
 /// Loads the scene that `options` selects from a `.gltf` or `.glb` file
 /// (the content decides which, not the extension). External buffers and
-/// images are read relative to the file's directory.
+/// images are read relative to the file's directory, and only from inside
+/// its directory tree or [`LoadOptions::allow_paths`].
 pub fn load(path: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
     let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: path.to_owned(), error })?;
     let base = path.parent().unwrap_or(Path::new("."));
     load_bytes(&bytes, path, base, options)
 }
 
+/// A scene file read into memory once, to load scenes from it several times
+/// (one per frame of an animation) without reading it again. External
+/// buffers and images are still read at each load.
+pub struct SceneFile {
+    bytes: Vec<u8>,
+    path: std::path::PathBuf,
+}
+
+impl SceneFile {
+    pub fn read(path: &Path) -> Result<SceneFile, LoadError> {
+        let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: path.to_owned(), error })?;
+        Ok(SceneFile { bytes, path: path.to_owned() })
+    }
+
+    /// The scene `options` selects, as [`load`] gives it.
+    pub fn load(&self, options: &LoadOptions) -> Result<Scene, LoadError> {
+        let base = self.path.parent().unwrap_or(Path::new("."));
+        load_bytes(&self.bytes, &self.path, base, options)
+    }
+}
+
 /// Loads from the bytes of a `.gltf` or `.glb` file; `path` names it in
-/// messages and `base` is where its relative URIs point.
+/// messages and `base` is where its relative URIs point (and the directory
+/// tree they must stay in, besides [`LoadOptions::allow_paths`]).
 pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
     let fail = |m: String| LoadError::invalid(path, m);
     let mut warnings = Warnings::default();
     let source = source::parse(bytes, path, &mut warnings)?;
     let root = &source.root;
-    let buffers = buffers::load(root, source.bin, base).map_err(fail)?;
+    let files = uri::Files { base, allowed: &options.allow_paths };
+    let buffers = buffers::load(root, source.bin, &files).map_err(fail)?;
 
     let scene_index = select_scene(root, options.scene).map_err(fail)?;
-    let walked = walk::walk(root, scene_index, &buffers, &mut warnings).map_err(fail)?;
+    let poses =
+        animation::poses_at(root, &buffers, options.time, options.animation.as_ref(), &mut warnings).map_err(fail)?;
+    let mut walked = walk::walk(root, scene_index, &buffers, &poses, &mut warnings).map_err(fail)?;
     for d in &walked.draws {
         if d.mesh >= root.meshes.len() {
             return Err(fail(format!("mesh {} does not exist", d.mesh)));
         }
     }
+    // The budget from the file's meshes (before posing, which changes
+    // vertices, not counts).
     let plan = plan::plan(&walked.draws, root.meshes.len());
     if let Some(limit) = options.max_memory {
         let need = budget::bytes(root, &plan);
@@ -103,12 +154,24 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
         }
     }
     report_findings(&findings, &mut warnings);
+    pose::pose_draws(root, &buffers, &mut walked.draws, &mut meshes, &walked.worlds, &poses, &mut warnings)
+        .map_err(fail)?;
+    // Posing may give draws meshes of their own: plan again.
+
+    let plan = plan::plan(&walked.draws, meshes.len());
 
     // A missing or broken image is not worth losing the picture for: the
     // materials that use it are rendered untextured, with a warning.
     let mut textures = Vec::new();
     let mut slot_to_texture = Vec::new();
-    for result in textures::decode_all(root, &buffers, base, &table.images) {
+    // A file outside the allowed directories is an error, not a missing
+    // texture: refusing it must not depend on whether it decodes.
+    for &i in &table.images.images {
+        if let Some(u) = root.images.get(i).and_then(|image| image.uri.as_deref()).filter(|u| !u.starts_with("data:")) {
+            files.check_confined(u).map_err(|e| fail(format!("image {i}: {e}")))?;
+        }
+    }
+    for result in textures::decode_all(root, &buffers, &files, &table.images) {
         match result {
             Ok(t) => {
                 slot_to_texture.push(Some(textures.len() as u32));
@@ -253,9 +316,6 @@ fn report_findings(f: &primitive::Findings, warnings: &mut Warnings) {
             "{} texture coordinate(s) are NaN or infinite; the texture is read at (0, 0) there",
             f.non_finite_uvs
         ));
-    }
-    if f.morph_targets > 0 {
-        warnings.push(format!("{} primitive(s) have morph targets; drawn without them (base shape)", f.morph_targets));
     }
     if f.dropped_indices > 0 {
         warnings.push(format!(
