@@ -196,7 +196,7 @@ impl SceneBvh {
     pub fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<SceneHit> {
         let baked = self.world.closest_hit(ray, t_max);
         let mut best = baked.map(|hit| SceneHit { instance: None, hit });
-        if !self.has_instances() || !(ray.origin.is_finite() && ray.direction.is_finite()) {
+        if !(self.has_instances() && ray.origin.is_finite() && ray.direction.is_finite()) {
             return best;
         }
         let t_max = baked.map_or(t_max, |h| h.t);

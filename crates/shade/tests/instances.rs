@@ -60,10 +60,10 @@ impl Glb {
     fn bytes(mut self) -> Vec<u8> {
         self.json["buffers"] = json!([{ "byteLength": self.bin.len() }]);
         let mut text = serde_json::to_vec(&self.json).unwrap();
-        while text.len() % 4 != 0 {
+        while !text.len().is_multiple_of(4) {
             text.push(b' ');
         }
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let total = 12 + 8 + text.len() + 8 + self.bin.len();
