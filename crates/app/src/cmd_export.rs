@@ -78,7 +78,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<ExitCode> {
 
     let scene = strahl_scene::load(&args.scene.scene_file, &args.scene.load_options())?;
     if !args.quiet {
-        for w in &scene.warnings {
+        for w in scene.warnings() {
             eprintln!("strahl: warning: {w}");
         }
     }

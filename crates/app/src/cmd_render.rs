@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use glam::Vec3;
-use strahl_accel::{BuildQuality, Bvh};
-use strahl_shade::render_rows;
+use strahl_accel::SceneBvh;
+use strahl_shade::{build_accel, placements, render_rows};
 
 use crate::frames::{self, FrameRange};
 use crate::image_args::ImageArgs;
@@ -140,8 +140,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let file = strahl_scene::SceneFile::read(&args.scene.scene_file)?;
     let mut options = args.scene.load_options();
     let mut warned = std::collections::HashSet::new();
-    // The BVH of the last frame, kept while the geometry does not move.
-    let mut cached: Option<(Vec<[Vec3; 3]>, Bvh)> = None;
+    // The BVH of the last frame, kept while the geometry does not move;
+    // when only instances move, only its top level is rebuilt.
+    let mut cached: Option<(Geometry, SceneBvh)> = None;
     let several = jobs.len() > 1;
     for job in &jobs {
         if args.skip_existing && all_exist(job) {
@@ -155,7 +156,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         let scene = file.load(&options)?;
         let load_time = start.elapsed();
         if !args.quiet {
-            for w in &scene.warnings {
+            for w in scene.warnings() {
                 if warned.insert(w.clone()) {
                     eprintln!("strahl: warning: {w}");
                 }
@@ -167,12 +168,21 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         let rows = args.tile.map(|t| t.try_rows(height)).transpose()?;
 
         let start = Instant::now();
-        let reuse = cached.as_ref().is_some_and(|(positions, _)| *positions == scene.positions);
-        if !reuse {
+        let geometry = if several { Geometry::of(&scene) } else { Geometry::default() };
+        let reuse = several && cached.as_ref().is_some_and(|(g, _)| g.positions == geometry.positions);
+        let mut bvh_note = "";
+        match cached.as_mut() {
+            Some((g, bvh)) if reuse => {
+                if g.placements == geometry.placements {
+                    bvh_note = " (reused: geometry unchanged)";
+                } else {
+                    bvh.place_instances(&geometry.placements);
+                    bvh_note = " (top level only: instances moved)";
+                }
+                *g = geometry;
+            }
             // Triangles of MASK/BLEND materials flagged for the any-hit path.
-            let bvh = strahl_shade::build_bvh(&scene, BuildQuality::default());
-            let positions = if several { scene.positions.clone() } else { Vec::new() };
-            cached = Some((positions, bvh));
+            _ => cached = Some((geometry, build_accel(&scene))),
         }
         let Some((_, bvh)) = cached.as_ref() else { unreachable!("set above") };
         let build_time = start.elapsed();
@@ -198,11 +208,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             let total_rays = (rays.camera + rays.shadow) as f64;
             let files: Vec<String> = job.outputs.iter().map(|o| o.path.display().to_string()).collect();
             let frame = job.frame.map_or(String::new(), |n| format!("frame {n}: "));
-            let bvh_note = if reuse { " (reused: geometry unchanged)" } else { "" };
             eprintln!(
-                "strahl: {frame}{width}×{height} at {} spp, {} triangles: load {:.2} s, BVH {:.2} s{bvh_note}, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
+                "strahl: {frame}{width}×{height} at {} spp, {} triangles{}: load {:.2} s, BVH {:.2} s{bvh_note}, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
                 render_settings.spp,
                 scene.triangle_count(),
+                instanced_note(&scene),
                 load_time.as_secs_f64(),
                 build_time.as_secs_f64(),
                 render_time.as_secs_f64(),
@@ -213,4 +223,35 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// What decides whether a frame's BVH can be kept: the baked and the
+/// instanced meshes' positions, and (top level only) the placements.
+#[derive(Default)]
+struct Geometry {
+    positions: (Vec<[Vec3; 3]>, Vec<Vec<[Vec3; 3]>>),
+    placements: Vec<strahl_accel::Placement>,
+}
+
+impl Geometry {
+    fn of(scene: &strahl_scene::Scene) -> Geometry {
+        Geometry {
+            positions: (scene.positions().to_vec(), scene.meshes().iter().map(|m| m.positions.clone()).collect()),
+            placements: placements(scene),
+        }
+    }
+}
+
+/// " + 2 instanced meshes (871414 triangles) drawn 10000 times" for the
+/// summary line, or "" without instances.
+fn instanced_note(scene: &strahl_scene::Scene) -> String {
+    if scene.instances().is_empty() {
+        return String::new();
+    }
+    format!(
+        " + {} instanced mesh(es) ({} triangles) drawn {} times",
+        scene.meshes().len(),
+        scene.unique_instanced_triangle_count(),
+        scene.instances().len()
+    )
 }

@@ -92,6 +92,15 @@ pub struct ExportedFiles {
 /// with a path separator or a character the target's syntax cannot quote.
 pub fn export(scene: &Scene, options: &ExportOptions) -> Result<ExportedFiles, ExportError> {
     check_name(&options.name)?;
+    // Both targets take plain triangles: instances are baked (a copy only
+    // when the scene has any).
+    let baked;
+    let scene = if scene.instances().is_empty() {
+        scene
+    } else {
+        baked = scene.to_baked();
+        &baked
+    };
     let view = scene_view::SceneView::new(scene);
     let out = match options.target {
         Target::PovRay => povray::write(&view, options)?,

@@ -29,15 +29,15 @@ impl<'a> SceneView<'a> {
     }
 
     pub fn materials(&self) -> &'a [Material] {
-        &self.scene.materials
+        self.scene.materials()
     }
 
     pub fn texture(&self, index: u32) -> &'a Texture {
-        &self.scene.textures[index as usize]
+        &self.scene.textures()[index as usize]
     }
 
     pub fn lights(&self) -> &'a [Lightsource] {
-        &self.scene.lights
+        self.scene.lights()
     }
 
     pub fn camera(&self) -> &'a Camera {
@@ -55,10 +55,11 @@ impl<'a> SceneView<'a> {
     /// zeros) is left out: it has no area, so no ray can hit it.
     pub fn groups(&self) -> Vec<MeshGroup> {
         let mut groups: Vec<MeshGroup> = Vec::new();
-        let mut slot = vec![usize::MAX; self.scene.materials.len()];
-        for (t, &m) in self.scene.material_ids.iter().enumerate() {
-            let usable = self.scene.normals[t].iter().all(|n| n.is_finite() && (n.length() - 1.0).abs() < 1e-3)
-                && self.scene.positions[t].iter().all(|p| p.is_finite());
+        let mut slot = vec![usize::MAX; self.scene.materials().len()];
+        for (t, &m) in self.scene.triangles().material_ids.iter().enumerate() {
+            let usable =
+                self.scene.triangles().normals[t].iter().all(|n| n.is_finite() && (n.length() - 1.0).abs() < 1e-3)
+                    && self.scene.positions()[t].iter().all(|p| p.is_finite());
             if !usable {
                 continue;
             }
@@ -73,12 +74,12 @@ impl<'a> SceneView<'a> {
     }
 
     pub fn triangle(&self, t: usize) -> Tri {
-        let s = self.scene;
+        let s = self.scene.triangles();
         Tri { p: s.positions[t], n: s.normals[t], uv: s.base_uvs.get(t).copied().unwrap_or([Vec2::ZERO; 3]) }
     }
 
     /// Whether COLOR_0 changes triangle `t`'s color (not white at a corner).
     pub fn has_vertex_colors(&self, t: usize) -> bool {
-        self.scene.colors.get(t).is_some_and(|c| c.iter().any(|&c| c != Vec3::ONE))
+        self.scene.triangles().colors.get(t).is_some_and(|c| c.iter().any(|&c| c != Vec3::ONE))
     }
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use pyo3::prelude::*;
-use strahl_accel::Bvh;
+use strahl_accel::SceneBvh;
 use strahl_scene::{LoadOptions, Scene};
 use strahl_shade::{RenderSettings, TextureDecode};
 
@@ -15,7 +15,7 @@ use crate::{args, errors, render};
 pub struct Loaded {
     pub path: PathBuf,
     pub scene: Scene,
-    pub bvh: Bvh,
+    pub bvh: SceneBvh,
     /// The image memory limit (`max_memory=` of `load`).
     pub max_memory: u64,
     /// `texture_decode=` of `load`: the default of every render.
@@ -56,7 +56,7 @@ pub fn load(py: Python<'_>, path: PathBuf, a: &LoadArgs) -> PyResult<PyScene> {
     let texture_decode = args::texture_decode(a.texture_decode)?;
     let loaded = py.detach(|| {
         let scene = strahl_scene::load(&path, &options)?;
-        let bvh = Bvh::build(&scene.positions);
+        let bvh = strahl_shade::build_accel(&scene);
         Ok::<_, strahl_scene::LoadError>(Loaded { path, scene, bvh, max_memory, texture_decode })
     });
     Ok(PyScene { inner: Arc::new(loaded.map_err(errors::from_load)?) })
@@ -81,7 +81,7 @@ impl PyScene {
     /// them as "strahl: warning: ...").
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.inner.scene.warnings.clone()
+        self.inner.scene.warnings().to_vec()
     }
 
     /// Number of triangles (every instance counted).
@@ -128,8 +128,8 @@ impl PyScene {
             "<strahl.Scene {:?}: {} triangles, {} lights, {} cameras>",
             self.inner.path.display().to_string(),
             s.triangle_count(),
-            s.lights.len(),
-            s.cameras.len()
+            s.lights().len(),
+            s.cameras().len()
         )
     }
 }

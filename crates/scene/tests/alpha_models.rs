@@ -41,7 +41,7 @@ fn scene_with(material: Value, image: Option<Vec<u8>>, color: Option<[[f32; 4]; 
 
 fn load(g: &Gltf) -> Scene {
     let s = g.load(&defaults()).unwrap();
-    assert!(s.warnings.iter().all(|w| !w.contains("xtension")), "{:?}", s.warnings);
+    assert!(s.warnings().iter().all(|w| !w.contains("xtension")), "{:?}", s.warnings());
     s
 }
 
@@ -49,16 +49,16 @@ fn load(g: &Gltf) -> Scene {
 fn alpha_mode_cutoff_and_factor() {
     let pbr = json!({ "baseColorFactor": [1.0, 1.0, 1.0, 0.25] });
     let s = load(&scene_with(json!({ "pbrMetallicRoughness": pbr }), None, None));
-    assert_eq!(s.materials[0].alpha_mode, AlphaMode::Opaque);
+    assert_eq!(s.materials()[0].alpha_mode, AlphaMode::Opaque);
     assert!(!s.has_non_opaque() && s.non_opaque_triangles().is_empty());
     let s = load(&scene_with(json!({ "alphaMode": "MASK", "pbrMetallicRoughness": pbr }), None, None));
-    assert_eq!(s.materials[0].alpha_mode, AlphaMode::Mask { cutoff: 0.5 });
-    assert_eq!(s.materials[0].alpha, 0.25);
+    assert_eq!(s.materials()[0].alpha_mode, AlphaMode::Mask { cutoff: 0.5 });
+    assert_eq!(s.materials()[0].alpha, 0.25);
     assert_eq!(s.non_opaque_triangles(), vec![true]);
     let s = load(&scene_with(json!({ "alphaMode": "MASK", "alphaCutoff": 0.8 }), None, None));
-    assert_eq!(s.materials[0].alpha_mode, AlphaMode::Mask { cutoff: 0.8 });
+    assert_eq!(s.materials()[0].alpha_mode, AlphaMode::Mask { cutoff: 0.8 });
     let s = load(&scene_with(json!({ "alphaMode": "BLEND", "pbrMetallicRoughness": pbr }), None, None));
-    assert_eq!(s.materials[0].alpha_mode, AlphaMode::Blend);
+    assert_eq!(s.materials()[0].alpha_mode, AlphaMode::Blend);
     assert!(s.has_blend());
     let text = summary(&s).to_string();
     assert!(text.contains("alpha BLEND 0.25"), "{text}");
@@ -71,11 +71,11 @@ fn texture_alpha_kept_only_for_non_opaque_materials() {
     })));
     let tex = json!({ "baseColorTexture": { "index": 0 } });
     let opaque = load(&scene_with(json!({ "pbrMetallicRoughness": tex }), Some(rgba.clone()), None));
-    assert!(opaque.textures[0].alpha.is_empty(), "an opaque scene keeps no alpha");
-    assert_eq!(opaque.textures[0].texels, vec![[10, 20, 30]; 2]);
+    assert!(opaque.textures()[0].alpha.is_empty(), "an opaque scene keeps no alpha");
+    assert_eq!(opaque.textures()[0].texels, vec![[10, 20, 30]; 2]);
     let masked = load(&scene_with(json!({ "alphaMode": "MASK", "pbrMetallicRoughness": tex }), Some(rgba), None));
-    assert_eq!(masked.textures[0].alpha, vec![0, 200]);
-    assert_eq!(masked.textures[0].texels, vec![[10, 20, 30]; 2]);
+    assert_eq!(masked.textures()[0].alpha, vec![0, 200]);
+    assert_eq!(masked.textures()[0].texels, vec![[10, 20, 30]; 2]);
 
     // Grey + alpha, 8 and 16 bits; 16 bits are rounded to 8 like the color.
     let la8 = png(image::DynamicImage::ImageLumaA8(image::GrayAlphaImage::from_fn(2, 1, |x, _| {
@@ -89,23 +89,23 @@ fn texture_alpha_kept_only_for_non_opaque_materials() {
     })));
     for bytes in [la8, la16, rgba16] {
         let s = load(&scene_with(json!({ "alphaMode": "BLEND", "pbrMetallicRoughness": tex }), Some(bytes), None));
-        assert_eq!(s.textures[0].alpha, vec![255, 64]);
-        assert_eq!(s.textures[0].texels, vec![[50, 50, 50]; 2]);
+        assert_eq!(s.textures()[0].alpha, vec![255, 64]);
+        assert_eq!(s.textures()[0].texels, vec![[50, 50, 50]; 2]);
     }
     // An image without alpha: none kept (α = 1).
     let rgb = common::png_rgb(1, 1, |_, _| [1, 2, 3]);
     let s = load(&scene_with(json!({ "alphaMode": "MASK", "pbrMetallicRoughness": tex }), Some(rgb), None));
-    assert!(s.textures[0].alpha.is_empty());
+    assert!(s.textures()[0].alpha.is_empty());
 }
 
 #[test]
 fn color_0_alpha_only_where_needed() {
     let c = [[1.0, 1.0, 1.0, 0.1], [1.0, 1.0, 1.0, 0.5], [0.5, 1.0, 1.0, 0.9]];
     let s = load(&scene_with(json!({}), None, Some(c)));
-    assert!(s.color_alphas.is_empty());
-    assert_eq!(s.colors[0][2], Vec3::new(0.5, 1.0, 1.0));
+    assert!(s.triangles().color_alphas.is_empty());
+    assert_eq!(s.triangles().colors[0][2], Vec3::new(0.5, 1.0, 1.0));
     let s = load(&scene_with(json!({ "alphaMode": "BLEND" }), None, Some(c)));
-    assert_eq!(s.color_alphas, vec![[0.1, 0.5, 0.9]]);
+    assert_eq!(s.triangles().color_alphas, vec![[0.1, 0.5, 0.9]]);
 }
 
 #[test]
@@ -120,7 +120,7 @@ fn specular_glossiness_known_answers() {
     );
     g.use_extension("KHR_materials_pbrSpecularGlossiness");
     let s = load(&g);
-    let m = &s.materials[0];
+    let m = &s.materials()[0];
     let (b, f0) = (Vec3::new(0.6, 0.3, 0.1), Vec3::new(0.2, 0.5, 0.1));
     assert_eq!(m.model, MaterialModel::SpecularGlossiness { f0 });
     assert_close!(m.ambient, b);
@@ -134,7 +134,8 @@ fn specular_glossiness_known_answers() {
     // Defaults: diffuse 1, specular 1, glossiness 1.
     let mut g = scene_with(json!({ "extensions": { "KHR_materials_pbrSpecularGlossiness": {} } }), None, None);
     g.use_extension("KHR_materials_pbrSpecularGlossiness");
-    let m = &load(&g).materials[0];
+    let defaults = load(&g);
+    let m = &defaults.materials()[0];
     assert_eq!(m.diffuse, Vec3::ZERO);
     assert_eq!(m.shininess, 10000.0);
 }
@@ -149,8 +150,8 @@ fn unlit_is_supported_even_when_required() {
     );
     g.require_extension("KHR_materials_unlit");
     let s = load(&g);
-    assert!(s.warnings.is_empty() || s.warnings.iter().all(|w| !w.contains("unlit")), "{:?}", s.warnings);
-    let m = &s.materials[0];
+    assert!(s.warnings().is_empty() || s.warnings().iter().all(|w| !w.contains("unlit")), "{:?}", s.warnings());
+    let m = &s.materials()[0];
     assert_eq!(m.model, MaterialModel::Unlit);
     assert_eq!(m.base_color, Vec3::new(0.2, 0.4, 0.8));
     let text = summary(&s).to_string();

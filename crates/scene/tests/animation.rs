@@ -39,9 +39,9 @@ fn an_animated_camera_moves_with_its_node() {
 fn without_a_time_nodes_are_as_stored_and_a_warning_says_so() {
     let scene = moving_camera("LINEAR").load_default();
     assert_close!(scene.active_camera().position(), Vec3::new(0.0, 0.0, 5.0));
-    assert!(scene.warnings.iter().any(|w| w.contains("1 animation(s) not applied")), "{:?}", scene.warnings);
+    assert!(scene.warnings().iter().any(|w| w.contains("1 animation(s) not applied")), "{:?}", scene.warnings());
     let timed = moving_camera("LINEAR").load(&at(0.5)).unwrap();
-    assert!(!timed.warnings.iter().any(|w| w.contains("animation")), "{:?}", timed.warnings);
+    assert!(!timed.warnings().iter().any(|w| w.contains("animation")), "{:?}", timed.warnings());
 }
 
 #[test]
@@ -60,15 +60,15 @@ fn a_light_on_an_animated_parent_moves_and_turns_with_it() {
     let s = g.sampler(&[0.0, 1.0], &[0.0, 0.0, 0.0, 1.0, quarter.x, quarter.y, quarter.z, quarter.w], "VEC4", "LINEAR");
     g.animation("turn", vec![(1, "rotation", s)]);
     let scene = g.load(&at(1.0)).unwrap();
-    let LightKind::Point { position } = scene.lights[0].kind else { panic!("point light") };
+    let LightKind::Point { position } = scene.lights()[0].kind else { panic!("point light") };
     // +X turned 90° about +Y is −Z.
     assert_close!(position, Vec3::new(0.0, 0.0, -1.0));
-    let LightKind::Spot { direction, .. } = scene.lights[1].kind else { panic!("spot light") };
+    let LightKind::Spot { direction, .. } = scene.lights()[1].kind else { panic!("spot light") };
     // The spot's −Z turned 90° about +Y is −X.
     assert_close!(direction, Vec3::new(-1.0, 0.0, 0.0));
     // Halfway: 45°.
     let half = g.load(&at(0.5)).unwrap();
-    let LightKind::Point { position } = half.lights[0].kind else { panic!("point light") };
+    let LightKind::Point { position } = half.lights()[0].kind else { panic!("point light") };
     let c = std::f32::consts::FRAC_1_SQRT_2;
     assert_close!(position, Vec3::new(c, 0.0, -c));
 }
@@ -82,7 +82,7 @@ fn animated_mesh_nodes_move_their_triangles() {
     let s = g.sampler(&[0.0, 2.0], &[1.0, 1.0, 1.0, 3.0, 3.0, 3.0], "VEC3", "LINEAR");
     g.animation("grow", vec![(0, "scale", s)]);
     let scene = g.load(&at(1.0)).unwrap();
-    assert_close!(scene.positions[0][1], Vec3::new(2.0, 0.0, 0.0));
+    assert_close!(scene.positions()[0][1], Vec3::new(2.0, 0.0, 0.0));
 }
 
 /// Two animations move node 1 (the camera); the second in the file wins.
@@ -98,8 +98,8 @@ fn the_later_animation_wins_a_conflict_with_one_warning() {
     let scene = two_animations().load(&at(0.5)).unwrap();
     assert_close!(scene.active_camera().position(), Vec3::new(0.0, 7.0, 0.0));
     let conflicts: Vec<&String> =
-        scene.warnings.iter().filter(|w| w.contains("the later one in the file wins")).collect();
-    assert_eq!(conflicts.len(), 1, "{:?}", scene.warnings);
+        scene.warnings().iter().filter(|w| w.contains("the later one in the file wins")).collect();
+    assert_eq!(conflicts.len(), 1, "{:?}", scene.warnings());
     assert!(conflicts[0].contains("node 1") && conflicts[0].contains("translation"), "{}", conflicts[0]);
 }
 
@@ -109,7 +109,7 @@ fn one_animation_by_name_or_index() {
     let pick = |a: AnimationSelect| g.load(&LoadOptions { time: Some(0.5), animation: Some(a), ..defaults() });
     let first = pick(AnimationSelect::Name("fly".into())).unwrap();
     assert_close!(first.active_camera().position(), Vec3::new(5.0, 0.0, 5.0));
-    assert!(!first.warnings.iter().any(|w| w.contains("wins")), "{:?}", first.warnings);
+    assert!(!first.warnings().iter().any(|w| w.contains("wins")), "{:?}", first.warnings());
     let second = pick(AnimationSelect::Index(1)).unwrap();
     assert_close!(second.active_camera().position(), Vec3::new(0.0, 7.0, 0.0));
     let e = pick(AnimationSelect::Name("walk".into())).unwrap_err().to_string();

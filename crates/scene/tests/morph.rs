@@ -41,15 +41,15 @@ fn cube(mesh_weights: Option<Value>, node: Value) -> Gltf {
 
 /// The largest |coordinate| of any corner: the cube's half side.
 fn half_side(scene: &strahl_scene::Scene) -> f32 {
-    scene.positions.iter().flatten().map(|p| p.abs().max_element()).fold(0.0, f32::max)
+    scene.positions().iter().flatten().map(|p| p.abs().max_element()).fold(0.0, f32::max)
 }
 
 #[test]
 fn weight_from_the_node_over_the_mesh() {
     let scene = cube(Some(json!([1.0])), json!({ "weights": [0.5] })).load_default();
     assert!((half_side(&scene) - 1.5).abs() < 1e-6, "{}", half_side(&scene));
-    assert!(scene.positions.iter().flatten().all(|p| (p.abs() - Vec3::splat(1.5)).max_element().abs() < 1e-6));
-    assert!(!scene.warnings.iter().any(|w| w.contains("morph")), "{:?}", scene.warnings);
+    assert!(scene.positions().iter().flatten().all(|p| (p.abs() - Vec3::splat(1.5)).max_element().abs() < 1e-6));
+    assert!(!scene.warnings().iter().any(|w| w.contains("morph")), "{:?}", scene.warnings());
 }
 
 #[test]
@@ -62,17 +62,17 @@ fn weight_from_the_mesh() {
 fn no_weights_is_the_base_shape() {
     let scene = cube(None, json!({})).load_default();
     assert_eq!(half_side(&scene), 1.0);
-    assert!(!scene.warnings.iter().any(|w| w.contains("morph")), "{:?}", scene.warnings);
+    assert!(!scene.warnings().iter().any(|w| w.contains("morph")), "{:?}", scene.warnings());
     // One weight too many is used as far as there are targets, with a warning.
     let extra = cube(None, json!({ "weights": [0.5, 1.0] })).load_default();
     assert!((half_side(&extra) - 1.5).abs() < 1e-6);
-    assert!(extra.warnings.iter().any(|w| w.contains("2 morph weight(s) for 1 target(s)")), "{:?}", extra.warnings);
+    assert!(extra.warnings().iter().any(|w| w.contains("2 morph weight(s) for 1 target(s)")), "{:?}", extra.warnings());
 }
 
 #[test]
 fn a_node_transform_applies_after_the_morph() {
     let scene = cube(None, json!({ "weights": [0.5], "translation": [10, 0, 0] })).load_default();
-    let max_x = scene.positions.iter().flatten().map(|p| p.x).fold(f32::MIN, f32::max);
+    let max_x = scene.positions().iter().flatten().map(|p| p.x).fold(f32::MIN, f32::max);
     assert!((max_x - 11.5).abs() < 1e-5, "{max_x}");
 }
 
@@ -111,10 +111,14 @@ fn sparse_targets_and_normal_deltas() {
     g.node(json!({ "mesh": 0, "weights": [0.5] }));
     g.scene(&[0]);
     let scene = g.load_default();
-    assert_eq!(scene.positions[0], [Vec3::ZERO, Vec3::X, Vec3::new(0.0, 1.0, 2.0)]);
+    assert_eq!(scene.positions()[0], [Vec3::ZERO, Vec3::X, Vec3::new(0.0, 1.0, 2.0)]);
     // (0, 0, 1) + 0.5 · (1, 0, 0), normalized.
     let n = Vec3::new(0.5, 0.0, 1.0).normalize();
-    assert!(scene.normals[0].iter().all(|m| (*m - n).length() < 1e-6), "{:?}", scene.normals[0]);
+    assert!(
+        scene.triangles().normals[0].iter().all(|m| (*m - n).length() < 1e-6),
+        "{:?}",
+        scene.triangles().normals[0]
+    );
 }
 
 #[test]
@@ -123,7 +127,7 @@ fn one_mesh_drawn_with_different_weights_per_node() {
     g.node(json!({ "mesh": 0, "translation": [10, 0, 0] }));
     g.set("scenes", json!([{ "nodes": [0, 1] }]));
     let scene = g.load_default();
-    let (big, small): (Vec<Vec3>, Vec<Vec3>) = scene.positions.iter().flatten().partition(|p| p.x < 5.0);
+    let (big, small): (Vec<Vec3>, Vec<Vec3>) = scene.positions().iter().flatten().partition(|p| p.x < 5.0);
     assert!(big.iter().all(|p| p.abs().max_element() == 2.0));
     assert!(small.iter().all(|p| (p.x - 10.0).abs() == 1.0));
 }

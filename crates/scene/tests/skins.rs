@@ -83,18 +83,22 @@ fn bent(p: Vec3) -> Vec3 {
 }
 
 fn check_bent(scene: &strahl_scene::Scene, positions: &[Vec3], normals: &[Vec3], indices: &[u16]) {
-    assert_eq!(scene.positions.len(), indices.len() / 3);
+    assert_eq!(scene.positions().len(), indices.len() / 3);
     for (t, tri) in indices.chunks(3).enumerate() {
         for (c, &v) in tri.iter().enumerate() {
             let v = v as usize;
             let want = bent(positions[v]);
-            let got = scene.positions[t][c];
+            let got = scene.positions()[t][c];
             assert!((got - want).length() < 1e-5, "vertex {v} at {}: {got} is not {want}", positions[v]);
             if positions[v].y > 1.0 {
                 // Normals of the upper part turn by the same 90°.
                 let n = normals[v];
                 let want = Vec3::new(-n.y, n.x, n.z);
-                assert!((scene.normals[t][c] - want).length() < 1e-5, "normal {}", scene.normals[t][c]);
+                assert!(
+                    (scene.triangles().normals[t][c] - want).length() < 1e-5,
+                    "normal {}",
+                    scene.triangles().normals[t][c]
+                );
             }
         }
     }
@@ -109,7 +113,7 @@ fn a_two_joint_cylinder_bends_by_90_degrees() {
     let (g, positions, normals, indices) = cylinder(quarter(), json!({}));
     let scene = g.load_default();
     check_bent(&scene, &positions, &normals, &indices);
-    assert!(!scene.warnings.iter().any(|w| w.contains("skin")), "{:?}", scene.warnings);
+    assert!(!scene.warnings().iter().any(|w| w.contains("skin")), "{:?}", scene.warnings());
 }
 
 #[test]
@@ -131,7 +135,7 @@ fn joints_follow_their_animation() {
     for scene in [g.load(&at(0.0)).unwrap(), g.load(&defaults()).unwrap()] {
         for (t, tri) in indices.chunks(3).enumerate() {
             for (c, &v) in tri.iter().enumerate() {
-                assert!((scene.positions[t][c] - positions[v as usize]).length() < 1e-6);
+                assert!((scene.positions()[t][c] - positions[v as usize]).length() < 1e-6);
             }
         }
     }

@@ -17,16 +17,16 @@ pub const MAX_LAYERS: usize = 64;
 /// factors and alphas in [0, 1].
 pub fn alpha_at(scene: &Scene, hit: &Hit) -> f32 {
     let t = hit.triangle as usize;
-    let material = &scene.materials[scene.material_ids[t] as usize];
+    let material = &scene.materials()[scene.triangles().material_ids[t] as usize];
     let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
     let mut alpha = material.alpha;
-    if let Some(c) = scene.color_alphas.get(t) {
+    if let Some(c) = scene.triangles().color_alphas.get(t) {
         alpha *= c[0] * w.x + c[1] * w.y + c[2] * w.z;
     }
     if let Some(tex) = &material.texture {
-        let texture = &scene.textures[tex.texture as usize];
+        let texture = &scene.textures()[tex.texture as usize];
         if !texture.alpha.is_empty() {
-            let uv = scene.base_uvs.get(t).map_or(Vec2::ZERO, |uv| uv[0] * w.x + uv[1] * w.y + uv[2] * w.z);
+            let uv = scene.triangles().base_uvs.get(t).map_or(Vec2::ZERO, |uv| uv[0] * w.x + uv[1] * w.y + uv[2] * w.z);
             alpha *= sample_alpha(texture, tex, uv);
         }
     }
@@ -37,7 +37,7 @@ pub fn alpha_at(scene: &Scene, hit: &Hit) -> f32 {
 /// its cutoff is no hit; every other hit counts (a BLEND hit is handled by
 /// the caller once it is the nearest).
 pub fn mask_accepts(scene: &Scene, hit: &Hit) -> bool {
-    match scene.materials[scene.material_ids[hit.triangle as usize] as usize].alpha_mode {
+    match scene.materials()[scene.triangles().material_ids[hit.triangle as usize] as usize].alpha_mode {
         AlphaMode::Mask { cutoff } => alpha_at(scene, hit) >= cutoff,
         AlphaMode::Opaque | AlphaMode::Blend => true,
     }
@@ -51,5 +51,5 @@ pub fn mask_blocks(scene: &Scene, hit: &Hit) -> AnyHit {
 
 /// Whether the triangle's material is BLEND.
 pub fn is_blend(scene: &Scene, triangle: u32) -> bool {
-    scene.materials[scene.material_ids[triangle as usize] as usize].alpha_mode == AlphaMode::Blend
+    scene.materials()[scene.triangles().material_ids[triangle as usize] as usize].alpha_mode == AlphaMode::Blend
 }

@@ -30,7 +30,8 @@ pub use film::Film;
 pub use image_size::{BYTES_PER_PIXEL, DEFAULT_ASPECT, DEFAULT_WIDTH, MAX_SIDE, check_framebuffer, image_size};
 pub use lighting::{LightSample, attenuation, light_factor, phong_terms, range_window, spot_falloff};
 pub use render::{
-    RayCounts, RowPath, build_bvh, render, render_cancellable, render_rows, render_with, scratch_bytes_per_thread,
+    RayCounts, RowPath, build_accel, placements, render, render_cancellable, render_rows, render_with,
+    scratch_bytes_per_thread,
 };
 pub use sampling::pixel_samples;
 pub use settings::{RenderSettings, TextureDecode};

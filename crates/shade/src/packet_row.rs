@@ -18,7 +18,7 @@ use crate::render::{CHUNK_RAYS, PixelSum, Renderer, Surface};
 /// Phong-lit materials (MASK/BLEND and unlit materials take the plain row
 /// renderer).
 pub(crate) fn suits(scene: &Scene) -> bool {
-    !scene.has_non_opaque() && !scene.materials.iter().any(|m| m.model == strahl_scene::MaterialModel::Unlit)
+    !scene.has_non_opaque() && !scene.materials().iter().any(|m| m.model == strahl_scene::MaterialModel::Unlit)
 }
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows
@@ -60,18 +60,18 @@ impl Renderer<'_> {
             let end = (start + CHUNK_RAYS).min(total);
             self.camera_rays(j, start, end, &mut sc.rays);
             sc.hits.resize(end - start, None);
-            self.bvh.closest_hits_coherent(&sc.rays, f32::INFINITY, &mut sc.hits);
+            self.bvh.world().closest_hits_coherent(&sc.rays, f32::INFINITY, &mut sc.hits);
 
             sc.surfaces.clear();
             sc.colors.clear();
             for (ray, hit) in sc.rays.iter().zip(&sc.hits) {
                 if let Some(hit) = hit {
-                    let s = self.surface(ray, hit);
+                    let s = self.surface(ray, None, hit);
                     sc.colors.push(self.ambient(&s));
                     sc.surfaces.push(s);
                 }
             }
-            for light in &self.scene.lights {
+            for light in self.scene.lights() {
                 sc.shadow.clear();
                 sc.t_max.clear();
                 sc.terms.clear();
@@ -84,7 +84,7 @@ impl Renderer<'_> {
                 }
                 *shadow_rays += sc.shadow.len() as u64;
                 sc.blocked.resize(sc.shadow.len(), false);
-                self.bvh.occluded_coherent(&sc.shadow, &sc.t_max, &mut sc.blocked);
+                self.bvh.world().occluded_coherent(&sc.shadow, &sc.t_max, &mut sc.blocked);
                 for (&(color, i), &blocked) in sc.terms.iter().zip(&sc.blocked) {
                     if !blocked {
                         sc.colors[i as usize] += color;

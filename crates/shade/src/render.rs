@@ -13,8 +13,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use strahl_accel::{BuildQuality, Bvh, Hit, Ray, offset_ray_origin};
-use strahl_scene::{AlphaMode, Lightsource, MaterialModel, Phong, Scene};
+use strahl_accel::{Hit, Placement, Ray, SceneBvh, SceneHit, offset_ray_origin};
+use strahl_scene::{AlphaMode, Instance, Lightsource, MaterialModel, Phong, Scene, Triangles};
 
 use crate::alpha::{self, MAX_LAYERS};
 use crate::lighting::{LightSample, light_factor, phong_terms};
@@ -43,18 +43,12 @@ pub enum RowPath {
 }
 
 impl RowPath {
-    /// Packets for the scenes they serve: opaque, single-level geometry
-    /// with the plain closest-hit and shadow queries (today every scene;
-    /// a scene needing any-hit filters or instances must take `Single`).
+    /// Packets for the scenes they serve: opaque, lit, single-level
+    /// geometry (no instances) with the plain closest-hit and shadow
+    /// queries; a scene needing any-hit filters or instances takes `Single`.
     pub fn choose(scene: &Scene) -> RowPath {
-        if crate::packet_row::suits(scene) { RowPath::Packets } else { RowPath::Single }
+        if crate::packet_row::suits(scene) && scene.instances().is_empty() { RowPath::Packets } else { RowPath::Single }
     }
-}
-
-/// The BVH a render of `scene` needs: triangles of MASK and BLEND
-/// materials flagged, so that the filtered queries ask about their α.
-pub fn build_bvh(scene: &Scene, quality: BuildQuality) -> Bvh {
-    Bvh::build_flagged(&scene.positions, quality, &scene.non_opaque_triangles())
 }
 
 /// Bytes of scratch each rendering thread holds (both row renderers'
@@ -68,7 +62,7 @@ pub fn scratch_bytes_per_thread() -> u64 {
 /// whatever rayon pool it runs in.
 pub fn render(
     scene: &Scene,
-    bvh: &Bvh,
+    bvh: &SceneBvh,
     settings: &RenderSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> (Film, RayCounts) {
@@ -79,7 +73,7 @@ pub fn render(
 /// the two).
 pub fn render_with(
     scene: &Scene,
-    bvh: &Bvh,
+    bvh: &SceneBvh,
     settings: &RenderSettings,
     path: RowPath,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -95,7 +89,7 @@ pub fn render_with(
 /// whole render. `rows` must lie within `0..settings.height`.
 pub fn render_rows(
     scene: &Scene,
-    bvh: &Bvh,
+    bvh: &SceneBvh,
     settings: &RenderSettings,
     rows: Range<u32>,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -111,7 +105,7 @@ pub fn render_rows(
 /// within about one row's time per worker.
 pub fn render_cancellable(
     scene: &Scene,
-    bvh: &Bvh,
+    bvh: &SceneBvh,
     settings: &RenderSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: &AtomicBool,
@@ -121,7 +115,7 @@ pub fn render_cancellable(
 
 fn render_band(
     scene: &Scene,
-    bvh: &Bvh,
+    bvh: &SceneBvh,
     settings: &RenderSettings,
     path: RowPath,
     rows: Range<u32>,
@@ -129,6 +123,9 @@ fn render_band(
     cancel: &AtomicBool,
 ) -> Option<(Film, RayCounts)> {
     debug_assert!(rows.start <= rows.end && rows.end <= settings.height, "rows {rows:?} of {}", settings.height);
+    // Packets trace the world level only: a BVH with instances takes the
+    // single-ray path whatever was asked.
+    let path = if bvh.has_instances() { RowPath::Single } else { path };
     let renderer = Renderer::new(scene, bvh, settings);
     let (w, h) = (settings.width as usize, rows.len());
     let mut pixels = vec![[0.0f32; 4]; w * h];
@@ -154,6 +151,21 @@ fn render_band(
     Some((Film { width: settings.width, height: h as u32, pixels }, counts))
 }
 
+/// The acceleration structure for `scene`: its world-space triangles
+/// (those of MASK and BLEND materials flagged, so that the filtered queries
+/// ask about their α), one bottom-level BVH per instanced mesh, its
+/// instances. Parallel.
+pub fn build_accel(scene: &Scene) -> SceneBvh {
+    let meshes: Vec<&[[Vec3; 3]]> = scene.meshes().iter().map(|m| m.positions.as_slice()).collect();
+    SceneBvh::build_flagged(scene.positions(), &scene.non_opaque_triangles(), &meshes, &placements(scene))
+}
+
+/// The scene's instances as the BVH takes them (for
+/// [`SceneBvh::place_instances`] when only instances moved).
+pub fn placements(scene: &Scene) -> Vec<Placement> {
+    scene.instances().iter().map(|i| Placement { mesh: i.mesh(), object_to_world: *i.object_to_world() }).collect()
+}
+
 /// A thread's reusable buffers (the row renderer not in use leaves its
 /// part empty).
 #[derive(Default)]
@@ -166,13 +178,27 @@ struct Scratch {
 #[derive(Default)]
 struct RowScratch {
     rays: Vec<Ray>,
+    /// Hits of the single-level path (no instances).
     hits: Vec<Option<Hit>>,
+    /// Hits through both levels.
+    scene_hits: Vec<Option<SceneHit>>,
+}
+
+/// A hit's point and normals in world space.
+struct WorldPoint {
+    /// World-space hit point.
+    p: Vec3,
+    /// Unit geometric normal in world space, in the orientation of the
+    /// triangle's winding (zero for a degenerate triangle).
+    geometric: Vec3,
+    /// Interpolated vertex normal in world space, unit length or zero.
+    interpolated: Vec3,
 }
 
 /// Everything one pixel needs, shared read-only by all threads.
 pub(crate) struct Renderer<'a> {
     pub(crate) scene: &'a Scene,
-    pub(crate) bvh: &'a Bvh,
+    pub(crate) bvh: &'a SceneBvh,
     pub(crate) settings: &'a RenderSettings,
     camera: CameraRays,
     sampler: PixelSampler,
@@ -190,6 +216,9 @@ pub(crate) struct Renderer<'a> {
 /// A hit point with what its lights need (Shading steps 1–2 done).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Surface {
+    /// The instance hit (`None`: a world-space triangle).
+    instance: Option<u32>,
+    /// Index into that instance's mesh, or into the world-space triangles.
     triangle: u32,
     /// Barycentric weights of v0, v1, v2.
     w: Vec3,
@@ -231,8 +260,8 @@ impl PixelSum {
 }
 
 impl<'a> Renderer<'a> {
-    pub fn new(scene: &'a Scene, bvh: &'a Bvh, settings: &'a RenderSettings) -> Self {
-        let ambient_intensity = scene.lights.iter().map(|l| l.ambient).sum::<Vec3>() + settings.ambient;
+    pub fn new(scene: &'a Scene, bvh: &'a SceneBvh, settings: &'a RenderSettings) -> Self {
+        let ambient_intensity = scene.lights().iter().map(|l| l.ambient).sum::<Vec3>() + settings.ambient;
         Renderer {
             scene,
             bvh,
@@ -279,11 +308,23 @@ impl<'a> Renderer<'a> {
         for start in (0..total).step_by(CHUNK_RAYS) {
             let end = (start + CHUNK_RAYS).min(total);
             self.camera_rays(j, start, end, &mut scratch.rays);
-            scratch.hits.resize(end - start, None);
-            self.bvh.closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.hits);
-            for (k, (ray, hit)) in (start..end).zip(scratch.rays.iter().zip(&scratch.hits)) {
+            if self.bvh.has_instances() {
+                // Both levels, one ray at a time.
+                scratch.scene_hits.resize(end - start, None);
+                self.bvh.closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.scene_hits);
+            } else {
+                // The single-level fast path: the world BVH's interleaved batch.
+                scratch.hits.resize(end - start, None);
+                self.bvh.world().closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.hits);
+            }
+            for (k, ray) in (start..end).zip(&scratch.rays) {
+                let hit = if self.bvh.has_instances() {
+                    scratch.scene_hits[k - start].map(|h| (h.instance, h.hit))
+                } else {
+                    scratch.hits[k - start].map(|h| (None, h))
+                };
                 match hit {
-                    Some(hit) => pixel.add(self.shade(ray, hit, shadow_rays), true),
+                    Some((instance, hit)) => pixel.add(self.shade(ray, instance, &hit, shadow_rays), true),
                     None => pixel.add(self.settings.background, false),
                 }
                 if k % spp == spp - 1 {
@@ -322,13 +363,14 @@ impl<'a> Renderer<'a> {
         let (mut color, mut transmit) = (Vec3::ZERO, 1.0f32);
         let mut segment = *ray;
         for layer in 0..MAX_LAYERS {
-            let Some(hit) =
+            let Some(SceneHit { instance, hit }) =
                 self.bvh.closest_hit_filtered(&segment, f32::INFINITY, &mut |h| alpha::mask_accepts(scene, &h))
             else {
                 return (color + transmit * self.settings.background, 1.0 - transmit);
             };
-            let shaded = self.shade(&segment, &hit, shadow_rays);
-            if !alpha::is_blend(scene, hit.triangle) || layer + 1 == MAX_LAYERS {
+            let shaded = self.shade(&segment, instance, &hit, shadow_rays);
+            // Instanced meshes are opaque (the loader bakes MASK/BLEND ones).
+            if instance.is_some() || !alpha::is_blend(scene, hit.triangle) || layer + 1 == MAX_LAYERS {
                 return (color + transmit * shaded, 1.0);
             }
             let a = alpha::alpha_at(scene, &hit);
@@ -341,13 +383,13 @@ impl<'a> Renderer<'a> {
         unreachable!("the last layer returns")
     }
 
-    fn shade(&self, ray: &Ray, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
-        let s = self.surface(ray, hit);
+    fn shade(&self, ray: &Ray, instance: Option<u32>, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
+        let s = self.surface(ray, instance, hit);
         if let Some(color) = self.unlit(&s) {
             return color;
         }
         let mut color = self.ambient(&s);
-        for light in &self.scene.lights {
+        for light in self.scene.lights() {
             let Some(term) = self.light_term(&s, light) else { continue };
             *shadow_rays += 1;
             if !self.non_opaque {
@@ -368,16 +410,17 @@ impl<'a> Renderer<'a> {
     /// ambient or emission; `None` for a lit material.
     fn unlit(&self, s: &Surface) -> Option<Vec3> {
         let scene = self.scene;
+        let (tris, _) = self.triangles_of(s.instance);
         let t = s.triangle as usize;
-        let material = &scene.materials[scene.material_ids[t] as usize];
+        let material = &scene.materials()[tris.material_ids[t] as usize];
         if material.model != MaterialModel::Unlit {
             return None;
         }
-        let vertex_color = scene.colors.get(t).map_or(Vec3::ONE, |c| interpolate3(c, s.w));
+        let vertex_color = tris.colors.get(t).map_or(Vec3::ONE, |c| interpolate3(c, s.w));
         let mut color = material.base_color * vertex_color;
         if let Some(tex) = &material.texture {
-            let uv = scene.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
-            color *= self.base_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
+            let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
+            color *= self.base_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
         }
         Some(color)
     }
@@ -404,11 +447,16 @@ impl<'a> Renderer<'a> {
         let mut ray = term.shadow_ray;
         let mut transmit = 1.0f32;
         for _ in 0..MAX_LAYERS {
-            let Some(hit) = self.bvh.closest_hit_filtered(&ray, term.t_max, &mut |h| alpha::mask_accepts(scene, &h))
+            let Some(SceneHit { instance, hit }) =
+                self.bvh.closest_hit_filtered(&ray, term.t_max, &mut |h| alpha::mask_accepts(scene, &h))
             else {
                 return transmit;
             };
-            let material = &scene.materials[scene.material_ids[hit.triangle as usize] as usize];
+            // Instanced meshes are opaque (the loader bakes MASK/BLEND ones).
+            if instance.is_some() {
+                return 0.0;
+            }
+            let material = &scene.materials()[scene.triangles().material_ids[hit.triangle as usize] as usize];
             if material.alpha_mode != AlphaMode::Blend {
                 return 0.0;
             }
@@ -426,18 +474,58 @@ impl<'a> Renderer<'a> {
         0.0
     }
 
-    /// Steps 1–2: the hit point, its normals (the interpolated one turned
-    /// toward the eye), and its Phong coefficients.
-    pub fn surface(&self, ray: &Ray, hit: &Hit) -> Surface {
+    /// The triangles a hit indexes: the world-space ones, or the instance's
+    /// mesh (object space) and the instance.
+    #[inline(always)]
+    fn triangles_of(&self, instance: Option<u32>) -> (&'a Triangles, Option<&'a Instance>) {
         let scene = self.scene;
-        let t = hit.triangle as usize;
-        let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
-        let [v0, v1, v2] = scene.positions[t];
+        match instance {
+            None => (scene.triangles(), None),
+            Some(i) => {
+                let inst = &scene.instances()[i as usize];
+                (&scene.meshes()[inst.mesh() as usize], Some(inst))
+            }
+        }
+    }
+
+    /// Position and normals of a hit in world space. For an instance, the
+    /// object-space ones through its matrices: the point by
+    /// `object_to_world`; the vertex normals each by the inverse-transpose
+    /// and normalized before they are interpolated (as the baked triangles
+    /// have them, so that non-uniform scale shades the same); the geometric
+    /// normal by the inverse-transpose too, which keeps its side even for a
+    /// mirrored instance, as the baked triangles get by their flipped
+    /// winding.
+    #[inline(always)]
+    fn world_point(tris: &Triangles, instance: Option<&Instance>, t: usize, w: Vec3) -> WorldPoint {
+        let [v0, v1, v2] = tris.positions[t];
         let p = v0 * w.x + v1 * w.y + v2 * w.z;
         let geometric = (v1 - v0).cross(v2 - v0).normalize_or_zero();
+        let mut normals = tris.normals[t];
+        let p = match instance {
+            None => p,
+            Some(i) => {
+                normals = normals.map(|n| i.normal_to_world(n));
+                i.point_to_world(p)
+            }
+        };
+        let [n0, n1, n2] = normals;
+        let interpolated = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
+        let geometric = instance.map_or(geometric, |i| i.normal_to_world(geometric));
+        WorldPoint { p, geometric, interpolated }
+    }
 
-        let [n0, n1, n2] = scene.normals[t];
-        let mut n = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
+    /// Steps 1–2: the hit point, its normals (the interpolated one turned
+    /// toward the eye), and its Phong coefficients; `instance` is the
+    /// instance hit (`None`: a world-space triangle).
+    pub fn surface(&self, ray: &Ray, instance: Option<u32>, hit: &Hit) -> Surface {
+        let scene = self.scene;
+        let (tris, inst) = self.triangles_of(instance);
+        let t = hit.triangle as usize;
+        let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
+        let WorldPoint { p, geometric, interpolated } = Self::world_point(tris, inst, t, w);
+
+        let mut n = interpolated;
         if n == Vec3::ZERO {
             n = geometric;
         }
@@ -446,12 +534,12 @@ impl<'a> Renderer<'a> {
             n = -n;
         }
 
-        let material = &scene.materials[scene.material_ids[t] as usize];
-        let vertex_color = match scene.colors.get(t) {
+        let material = &scene.materials()[tris.material_ids[t] as usize];
+        let vertex_color = match tris.colors.get(t) {
             Some(c) => interpolate3(c, w),
             None => Vec3::ONE,
         };
-        Surface { triangle: hit.triangle, w, p, geometric, n, a, phong: material.phong(vertex_color) }
+        Surface { instance, triangle: hit.triangle, w, p, geometric, n, a, phong: material.phong(vertex_color) }
     }
 
     /// Step 6's ambient term: over every light, visible or not.
@@ -485,16 +573,17 @@ impl<'a> Renderer<'a> {
     /// added, unmodulated and unshadowed.
     pub fn finish(&self, s: &Surface, mut color: Vec3) -> Vec3 {
         let scene = self.scene;
+        let (tris, _) = self.triangles_of(s.instance);
         let t = s.triangle as usize;
-        let material = &scene.materials[scene.material_ids[t] as usize];
+        let material = &scene.materials()[tris.material_ids[t] as usize];
         if let Some(tex) = &material.texture {
-            let uv = scene.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
-            color *= self.base_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
+            let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
+            color *= self.base_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
         }
         let mut emissive = material.emissive;
         if let Some(tex) = &material.emissive_texture {
-            let uv = scene.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
-            emissive *= self.emissive_decode.sample(&scene.textures[tex.texture as usize], tex, uv);
+            let uv = tris.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
+            emissive *= self.emissive_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
         }
         color + emissive
     }
@@ -515,9 +604,9 @@ fn shadow_ray(p: Vec3, geometric: Vec3, sample: &LightSample) -> (Ray, f32) {
     }
 }
 
-/// The hit point and the triangle's unit geometric normal (world space).
+/// The hit point and the unit geometric normal of a world-space triangle.
 fn hit_point(scene: &Scene, hit: &Hit) -> (Vec3, Vec3) {
-    let [v0, v1, v2] = scene.positions[hit.triangle as usize];
+    let [v0, v1, v2] = scene.positions()[hit.triangle as usize];
     let p = v0 * (1.0 - hit.u - hit.v) + v1 * hit.u + v2 * hit.v;
     (p, (v1 - v0).cross(v2 - v0).normalize_or_zero())
 }

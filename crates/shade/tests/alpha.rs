@@ -1,35 +1,35 @@
 //! Alpha MASK and BLEND, KHR_materials_unlit and specular-glossiness
 //! renders, by known answer (contract, Alpha and Materials).
 use glam::{Affine2, Affine3A, Vec2, Vec3};
-use strahl_accel::BuildQuality;
 use strahl_scene::{
-    AlphaMode, Camera, Filter, LightKind, Lightsource, Material, Projection, Sampler, Scene, Texture, TextureRef, Wrap,
+    AlphaMode, Camera, Filter, LightKind, Lightsource, Material, Projection, Sampler, Scene, SceneParts, Texture,
+    TextureRef, Wrap,
 };
-use strahl_shade::{CameraRays, RenderSettings, build_bvh, render};
+use strahl_shade::{CameraRays, RenderSettings, build_accel, render};
 
 const EYE: Vec3 = Vec3::new(0.0, 0.0, 5.0);
 
-fn scene(materials: Vec<Material>, lights: Vec<Lightsource>) -> Scene {
+fn scene(materials: Vec<Material>, lights: Vec<Lightsource>) -> SceneParts {
     let camera = Camera {
         name: "cam".into(),
         world_from_camera: Affine3A::from_translation(EYE),
         projection: Projection::Perspective { yfov: 0.5, aspect_ratio: None },
         automatic: false,
     };
-    Scene { materials, lights, cameras: vec![camera], ..Scene::default() }
+    SceneParts { materials, lights, cameras: vec![camera], ..SceneParts::default() }
 }
 
 /// A 2·half square quad in the plane z = `z` facing +Z, uvs (0,0) top-left
 /// to (1,1) bottom-right. Its diagonal runs through (0, 0, z), where the
 /// center pixel's ray meets it: on the edge both triangles share.
-fn quad(s: &mut Scene, z: f32, half: f32, material: u32) {
+fn quad(s: &mut SceneParts, z: f32, half: f32, material: u32) {
     let p = |x: f32, y: f32| Vec3::new(x * half, y * half, z);
     let uv = |x: f32, y: f32| Vec2::new((x + 1.0) / 2.0, (1.0 - y) / 2.0);
     for tri in [[(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0)], [(-1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]] {
-        s.positions.push(tri.map(|(x, y)| p(x, y)));
-        s.normals.push([Vec3::Z; 3]);
-        s.base_uvs.push(tri.map(|(x, y)| uv(x, y)));
-        s.material_ids.push(material);
+        s.triangles.positions.push(tri.map(|(x, y)| p(x, y)));
+        s.triangles.normals.push([Vec3::Z; 3]);
+        s.triangles.base_uvs.push(tri.map(|(x, y)| uv(x, y)));
+        s.triangles.material_ids.push(material);
     }
 }
 
@@ -57,13 +57,14 @@ fn with_alpha(mut m: Material, mode: AlphaMode, alpha: f32) -> Material {
     m
 }
 
-fn render_image(s: &Scene, width: u32, height: u32, background: Vec3) -> Vec<[f32; 4]> {
-    let bvh = build_bvh(s, BuildQuality::default());
+fn render_image(s: &SceneParts, width: u32, height: u32, background: Vec3) -> Vec<[f32; 4]> {
+    let s = &Scene::try_new(s.clone()).unwrap();
+    let bvh = build_accel(s);
     let settings = RenderSettings { width, height, background, ..RenderSettings::default() };
     render(s, &bvh, &settings, &|_, _| {}).0.pixels
 }
 
-fn center(s: &Scene, background: Vec3) -> [f32; 4] {
+fn center(s: &SceneParts, background: Vec3) -> [f32; 4] {
     render_image(s, 1, 1, background)[0]
 }
 
@@ -115,10 +116,10 @@ fn two_blend_layers() {
     close(px[0], 0.25 * front + 0.75 * (0.5 * middle + 0.5 * back));
     assert_eq!(px[3], 1.0);
     // Without the opaque quad: alpha = 1 − (1 − 0.25)(1 − 0.5).
-    s.positions.truncate(4);
-    s.normals.truncate(4);
-    s.base_uvs.truncate(4);
-    s.material_ids.truncate(4);
+    s.triangles.positions.truncate(4);
+    s.triangles.normals.truncate(4);
+    s.triangles.base_uvs.truncate(4);
+    s.triangles.material_ids.truncate(4);
     let px = center(&s, Vec3::ZERO);
     close(px[0], 0.25 * front + 0.75 * 0.5 * middle);
     close(px[3], 0.625);
@@ -131,7 +132,7 @@ fn blend_alpha_from_color_0() {
     let m = with_alpha(matte(Vec3::splat(0.4)), AlphaMode::Blend, 1.0);
     let mut s = scene(vec![m], vec![light(Vec3::new(0.0, 0.0, 3.0))]);
     quad(&mut s, 1.0, 0.5, 0);
-    s.color_alphas = vec![[0.2, 0.9, 0.6], [0.2, 0.6, 0.9]];
+    s.triangles.color_alphas = vec![[0.2, 0.9, 0.6], [0.2, 0.6, 0.9]];
     let px = center(&s, Vec3::splat(1.0));
     close(px[0], 0.4 * 0.1 + 0.6);
     close(px[3], 0.4);
@@ -197,7 +198,7 @@ fn mask_checker_holes_in_image_and_shadow() {
 
     let (w, h) = (24, 24);
     let img = render_image(&s, w, h, Vec3::ZERO);
-    let rays = CameraRays::new(s.active_camera(), w, h);
+    let rays = CameraRays::new(&s.cameras[s.camera], w, h);
     let (mut holes, mut shadowed, mut lit, mut mask_hits) = (0, 0, 0, 0);
     for j in 0..h {
         for i in 0..w {
@@ -237,8 +238,9 @@ fn unlit_is_base_color_times_texture_only() {
     // A texture and COLOR_0 multiply it (raw decode keeps 51/255 = 0.2).
     s.textures.push(Texture { name: "t".into(), width: 1, height: 1, texels: vec![[51, 255, 255]], alpha: vec![] });
     s.materials[0].texture = Some(TextureRef { texture: 0, sampler: Sampler::default(), transform: Affine2::IDENTITY });
-    s.colors = vec![[Vec3::new(1.0, 0.5, 1.0); 3]; 2];
-    let bvh = build_bvh(&s, BuildQuality::default());
+    s.triangles.colors = vec![[Vec3::new(1.0, 0.5, 1.0); 3]; 2];
+    let s = Scene::try_new(s).unwrap();
+    let bvh = build_accel(&s);
     let settings = RenderSettings {
         width: 1,
         height: 1,

@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use glam::Vec3;
-use strahl_accel::Bvh;
+use strahl_accel::SceneBvh;
 use strahl_scene::{LightKind, LoadOptions, Scene};
-use strahl_shade::{Film, RenderSettings, RowPath, TextureDecode, render_with};
+use strahl_shade::{Film, RenderSettings, RowPath, TextureDecode, build_accel, render_with};
 
 fn load(rel: &str) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel);
@@ -25,7 +25,7 @@ fn settings(spp: u32) -> RenderSettings {
     }
 }
 
-fn film(scene: &Scene, bvh: &Bvh, spp: u32, path: RowPath, threads: usize) -> (Film, u64) {
+fn film(scene: &Scene, bvh: &SceneBvh, spp: u32, path: RowPath, threads: usize) -> (Film, u64) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let s = settings(spp);
     let (film, counts) = pool.install(|| render_with(scene, bvh, &s, path, &|_, _| {}));
@@ -38,20 +38,21 @@ fn bits(f: &Film) -> Vec<[u32; 4]> {
 
 /// A copy of the scene's first light as a directional and a spot light
 /// too, so every light kind's shadow packets are exercised.
-fn with_more_lights(mut scene: Scene) -> Scene {
-    let base = scene.lights[0].clone();
+fn with_more_lights(scene: Scene) -> Scene {
+    let mut parts = scene.into_parts();
+    let base = parts.lights[0].clone();
     let mut sun = base.clone();
     sun.kind = LightKind::Directional { direction: Vec3::new(-0.3, -1.0, -0.4).normalize() };
     sun.const_att = 1.0;
     sun.lin_att = 0.0;
     sun.quad_att = 0.0;
-    scene.lights.push(sun);
+    parts.lights.push(sun);
     if let LightKind::Point { position } | LightKind::Spot { position, .. } = base.kind {
         let mut spot = base;
         spot.kind = LightKind::Spot { position, direction: (-position).normalize(), inner_cone: 0.2, outer_cone: 0.5 };
-        scene.lights.push(spot);
+        parts.lights.push(spot);
     }
-    scene
+    Scene::try_new(parts).expect("only lights were added")
 }
 
 #[test]
@@ -66,7 +67,7 @@ fn packet_rows_equal_single_rows() {
     scenes.push((name, with_more_lights(s)));
     let mut shadow_total = 0;
     for (name, scene) in &scenes {
-        let bvh = Bvh::build(&scene.positions);
+        let bvh = build_accel(scene);
         for spp in [1, 5] {
             let (want, want_shadow) = film(scene, &bvh, spp, RowPath::Single, 1);
             for threads in [1, 3] {

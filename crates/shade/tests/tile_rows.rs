@@ -2,15 +2,14 @@
 //! whole render (pixels are independent, each seeded by its coordinates).
 use std::path::Path;
 
-use strahl_accel::Bvh;
 use strahl_scene::{LoadOptions, load};
-use strahl_shade::{RenderSettings, render, render_rows};
+use strahl_shade::{RenderSettings, build_accel, render, render_rows};
 
 #[test]
 fn bands_equal_the_rows_of_the_whole_render() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases/spheres_flat_smooth/scene.gltf");
     let scene = load(&path, &LoadOptions::default()).unwrap();
-    let bvh = Bvh::build(&scene.positions);
+    let bvh = build_accel(&scene);
     let whole_settings = RenderSettings { width: 23, height: 17, spp: 4, ..RenderSettings::default() };
     let (whole, _) = render(&scene, &bvh, &whole_settings, &|_, _| {});
     assert!(whole.pixels.iter().any(|p| p[0] > 0.0), "the test scene renders something");
