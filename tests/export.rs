@@ -219,6 +219,8 @@ fn what_a_target_cannot_express_is_a_warning_and_strict_refuses() {
     std::fs::copy(repo().join("scenes/showcase.bin"), dir.join("showcase.bin")).unwrap();
     g["materials"][1]["extras"] = json!({"specular": [0.5, 0.2, 0.1]});
     g["extensions"]["KHR_lights_punctual"]["lights"][1]["range"] = json!(20.0);
+    g["materials"][0]["alphaMode"] = json!("BLEND");
+    let blended = g["materials"][0]["name"].as_str().unwrap().to_owned();
     let scene = dir.join("scene.gltf");
     std::fs::write(&scene, serde_json::to_string(&g).unwrap()).unwrap();
 
@@ -230,11 +232,13 @@ fn what_a_target_cannot_express_is_a_warning_and_strict_refuses() {
         "\"checker\": textured specular material",
         "\"cool\": range 20",
         "\"warm\": attenuation with both linAtt 0.15 and quadAtt 1",
+        &format!("\"{blended}\": alpha BLEND"),
     ] {
         assert_eq!(err.matches(what).count(), 1, "one warning for {what:?} in:\n{err}");
     }
     let err = stderr(&export(&scene, "mitsuba", &out_dir.join("s.xml"), &[]));
-    for what in ["Phong specular", "\"cool\": range", "\"warm\": attenuation", "ambient light"] {
+    let blend = format!("\"{blended}\": alpha BLEND");
+    for what in ["Phong specular", "\"cool\": range", "\"warm\": attenuation", "ambient light", &blend] {
         assert!(err.contains(what), "Mitsuba warns about {what:?}:\n{err}");
     }
 

@@ -155,6 +155,7 @@ pub fn write(view: &SceneView, options: &ExportOptions) -> Result<ExportedFiles,
     for group in view.groups() {
         let m = &view.materials()[group.material];
         let label = format!("material {} \"{}\"", group.material, quoted_name(&m.name));
+        warnings.material_model(&label, m);
         if group.triangles.iter().any(|&t| view.has_vertex_colors(t)) {
             warnings
                 .add(format!("{label}: COLOR_0 vertex colours"), "not written (the material's own colours are used)");

@@ -29,6 +29,22 @@ impl Warnings {
         }
     }
 
+    /// The material features neither target is written with yet: alpha
+    /// MASK/BLEND (written opaque) and unlit (written as a lit material).
+    pub fn material_model(&mut self, label: &str, m: &strahl_scene::Material) {
+        use strahl_scene::{AlphaMode, MaterialModel};
+        match m.alpha_mode {
+            AlphaMode::Opaque => {}
+            AlphaMode::Mask { cutoff } => {
+                self.add(format!("{label}: alpha MASK (cutoff {cutoff})"), "written opaque: no surface is cut away")
+            }
+            AlphaMode::Blend => self.add(format!("{label}: alpha BLEND"), "written opaque: nothing shows through it"),
+        }
+        if m.model == MaterialModel::Unlit {
+            self.add(format!("{label}: KHR_materials_unlit"), "written as a lit material with its mapped Phong values");
+        }
+    }
+
     pub fn into_vec(self) -> Vec<ExportWarning> {
         self.0
     }
