@@ -19,6 +19,24 @@ def read_exr(path):
         return np.stack([np.asarray(ch[c].pixels, dtype=np.float32).reshape(h, w) for c in "RGBA"], axis=-1)
 
 
+def assert_same_exr(py, cli):
+    """Python's EXR is the CLI's: the same header attributes and the same
+    channel bits. Only the CLI's `strahlSettings` record (the flags, for
+    `strahl merge`) is absent from a file saved by Python."""
+    with OpenEXR.File(str(py), separate_channels=True) as a, OpenEXR.File(str(cli), separate_channels=True) as b:
+        ha, hb = dict(a.header()), dict(b.header())
+        assert "strahlSettings" not in ha and "strahlSettings" in hb
+        hb.pop("strahlSettings")
+        assert ha.keys() == hb.keys()
+        for key in ha:
+            assert str(ha[key]) == str(hb[key]), key
+        ca, cb = a.channels(), b.channels()
+        assert sorted(ca) == sorted(cb) == ["A", "B", "G", "R"]
+        for c in ca:
+            pa, pb = np.asarray(ca[c].pixels), np.asarray(cb[c].pixels)
+            assert pa.dtype == pb.dtype and pa.tobytes() == pb.tobytes(), c
+
+
 def bits(a):
     return np.ascontiguousarray(a, dtype=np.float32).view(np.uint32)
 
@@ -32,10 +50,11 @@ def test_render_equals_cli_exr_bit_for_bit(cli, tmp_path):
     assert from_cli.shape == image.array.shape and image.array.shape[1:] == (96, 4)
     assert np.array_equal(bits(image.array), bits(from_cli))
     assert image.array[..., 3].max() == 1.0 and image.array[..., :3].max() > 0.1  # something was rendered
-    # Saved by Python, the files are the CLI's, byte for byte.
+    # Saved by Python, the files are the CLI's: the PNG byte for byte, the
+    # EXR bit for bit in every channel and header attribute.
     image.save(tmp_path / "py.exr")
     image.save(tmp_path / "py.png")
-    assert (tmp_path / "py.exr").read_bytes() == cli_exr.read_bytes()
+    assert_same_exr(tmp_path / "py.exr", cli_exr)
     assert (tmp_path / "py.png").read_bytes() == cli_png.read_bytes()
 
 
@@ -51,7 +70,7 @@ def test_half_exr_and_linear_png_as_the_cli(cli, showcase, tmp_path):
     image = showcase.render(width=40)
     image.save(tmp_path / "py.exr", half=True)
     image.save(tmp_path / "py.png", png_transform="linear")
-    assert (tmp_path / "py.exr").read_bytes() == (tmp_path / "cli.exr").read_bytes()
+    assert_same_exr(tmp_path / "py.exr", tmp_path / "cli.exr")
     assert (tmp_path / "py.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
 
 
@@ -139,7 +158,7 @@ def test_options_map_to_the_cli_flags(cli, tmp_path, flags, load_kw, render_kw):
     cli("render", SHOWCASE, "--width", 48, *flags, "-q", "-o", tmp_path / "cli.exr")
     kw = {"width": 48, **render_kw}
     strahl.render(SHOWCASE, **load_kw, **kw).save(tmp_path / "py.exr")
-    assert (tmp_path / "py.exr").read_bytes() == (tmp_path / "cli.exr").read_bytes()
+    assert_same_exr(tmp_path / "py.exr", tmp_path / "cli.exr")
 
 
 ANIMATED = SHOWCASE.parent.parent / "tests" / "assets" / "06_parent-inverse-anim"
@@ -149,7 +168,7 @@ def test_time_poses_the_animation_as_the_cli(cli, tmp_path):
     scene_file = next(ANIMATED.glob("*.gl*"))
     cli("render", scene_file, "--width", 48, "--time", "0.75", "-q", "-o", tmp_path / "cli.exr")
     strahl.render(scene_file, width=48, time=0.75).save(tmp_path / "py.exr")
-    assert (tmp_path / "py.exr").read_bytes() == (tmp_path / "cli.exr").read_bytes()
+    assert_same_exr(tmp_path / "py.exr", tmp_path / "cli.exr")
     static = strahl.render(scene_file, width=48)
     posed = strahl.load(scene_file, time=0.75).render(width=48)
     assert not np.array_equal(static.array, posed.array)  # the time changed the picture
