@@ -2,33 +2,16 @@
 //! files (EXR read back by OpenEXR itself, PNG transforms), and that a
 //! failed or interrupted render leaves no file behind.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-use strahl_compare::read_image;
-
-fn strahl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl")).args(args).output().expect("strahl runs")
-}
+mod cli_common;
+use cli_common::{scene, stderr, strahl};
 
 fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli").join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    cli_common::scratch("cli", test)
 }
 
-fn scene(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/refcases")
-        .join(name)
-        .join("scene.gltf")
-        .display()
-        .to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use strahl_compare::read_image;
 
 fn files_in(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> =

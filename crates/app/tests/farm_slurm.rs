@@ -6,28 +6,12 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn strahl_in<S: AsRef<std::ffi::OsStr>>(dir: &Path, args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl")).current_dir(dir).args(args).output().expect("strahl runs")
-}
+#[path = "../../../tests/cli_common/mod.rs"]
+mod cli_common;
+use cli_common::{scene, stderr, strahl_in};
 
 fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("farm").join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn scene(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/refcases")
-        .join(name)
-        .join("scene.gltf")
-        .display()
-        .to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    cli_common::scratch("farm", test)
 }
 
 fn stdout_lines(o: &Output) -> Vec<String> {

@@ -5,31 +5,15 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use strahl_image::read_exr_band;
-
-fn strahl<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_strahl")).args(args).output().expect("strahl runs")
-}
+#[path = "../../../tests/cli_common/mod.rs"]
+mod cli_common;
+use cli_common::{scene, stderr, strahl};
 
 fn scratch(test: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tiles").join(test);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    cli_common::scratch("tiles", test)
 }
 
-fn scene(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/refcases")
-        .join(name)
-        .join("scene.gltf")
-        .display()
-        .to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use strahl_image::read_exr_band;
 
 /// Renders `scene` at 40×30, 2 spp, plus `extra` flags, to `out`.
 fn render(scene: &str, out: &Path, extra: &[&str]) {
