@@ -11,7 +11,7 @@ colors are linear RGB; positions are world space.
 """
 
 import os
-from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -42,8 +42,16 @@ class Image:
     def width(self) -> int: ...
     @property
     def height(self) -> int: ...
+    @property
+    def aovs(self) -> List[str]:
+        """The pass layers rendered (render(aovs=...)), in layer order: "diffuse", "light0", "depth", ..."""
+    def aov(self, name: str) -> npt.NDArray[np.float32]:
+        """Pass layer `name`: (H, W, C) float32 (C = 3 for colours, normal and position, 1 for
+        depth, 2 for uv), shared with the image. KeyError for a pass that was not rendered."""
     def save(self, path: _Path, *, half: bool = False, png_transform: Literal["srgb", "linear"] = "srgb") -> None:
-        """Write `.exr` (linear RGBA float, or half with half=True) or `.png` (8-bit RGB).
+        """Write `.exr` (linear RGBA float, or half with half=True, with the passes as LAYER.CHANNEL
+        channels, a tile band's data window and the render's strahlSettings record: the CLI's file)
+        or `.png` (8-bit RGB, the beauty only).
 
         png_transform="srgb": clamp, then the sRGB curve; "linear": round(clamp(I)*255).
         Written to a temporary file and renamed: a failed write leaves nothing.
@@ -73,6 +81,8 @@ class Scene:
         threads: Optional[int] = None,
         time: None = None,
         progress: Optional[Callable[[float], object]] = None,
+        aovs: Optional[Union[str, Sequence[str]]] = None,
+        tile: Optional[Union[str, Tuple[int, int]]] = None,
     ) -> Image:
         """Render through the scene's camera (chosen by load(camera=...)).
 
@@ -81,7 +91,12 @@ class Scene:
         background: linear RGB (default black). texture_decode: default the one
         given to load(). threads: worker threads (default one per core; the image
         is the same for any number). time: only None here (the time is a load() option).
-        progress(fraction) is called from the calling thread as rows finish.
+        progress(fraction) is called from the calling thread as rows finish; an
+        exception it raises cancels the render and is raised here.
+        aovs: passes to compute beside the beauty ("ambient", "diffuse", "specular",
+        "emission", "shadowed", "lights", "normal", "depth", "position", "uv", or "all"),
+        read with Image.aov(name). tile: only band K of N ("K/N" or (K, N)), saved as a
+        band EXR that `strahl merge` joins with the CLI's bands.
 
         The GIL is released while rendering; KeyboardInterrupt stops the render.
         Raises ValueError/TypeError for bad arguments, MemoryError when the image
@@ -133,6 +148,8 @@ def render(
     background: Optional[_Color] = None,
     threads: Optional[int] = None,
     progress: Optional[Callable[[float], object]] = None,
+    aovs: Optional[Union[str, Sequence[str]]] = None,
+    tile: Optional[Union[str, Tuple[int, int]]] = None,
 ) -> Image:
     """load(path, ...) then Scene.render(...) in one call."""
 

@@ -5,15 +5,18 @@ use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
 use strahl_scene::{load_bytes, LoadOptions};
-use strahl_shade::{build_accel, render, RenderSettings};
+use std::sync::atomic::AtomicBool;
+use strahl_shade::{render, Pass, Prepared, RenderOptions, RenderRequest};
 
 fuzz_target!(|data: &[u8]| {
-    let options = LoadOptions { headlight: true, max_memory: Some(256 << 20), ..LoadOptions::default() };
+    let options = LoadOptions { headlight: true, max_memory: Some(256 << 20), texcoord0: true, ..LoadOptions::default() };
     let Ok(scene) = load_bytes(data, Path::new("fuzz.gltf"), Path::new("/nonexistent-strahl-fuzz"), &options) else {
         return;
     };
-    let bvh = build_accel(&scene);
-    let settings = RenderSettings { width: 8, height: 6, spp: 2, ..RenderSettings::default() };
-    let (film, _) = render(&scene, &bvh, &settings, &|_, _| {});
+    let prepared = Prepared::new(scene);
+    let options =
+        RenderOptions { width: Some(8), height: Some(6), spp: 2, passes: Pass::ALL.to_vec(), ..RenderOptions::default() };
+    let Ok(request) = RenderRequest::new(prepared.scene(), &options) else { return };
+    let film = render(&prepared, &request, &|_, _| {}, &AtomicBool::new(false)).expect("never cancelled").film;
     assert!(film.pixels.iter().flatten().all(|v| v.is_finite()), "non-finite pixel");
 });

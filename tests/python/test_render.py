@@ -20,21 +20,22 @@ def read_exr(path):
 
 
 def assert_same_exr(py, cli):
-    """Python's EXR is the CLI's: the same header attributes and the same
-    channel bits. Only the CLI's `strahlSettings` record (the flags, for
-    `strahl merge`) is absent from a file saved by Python."""
+    """Python's EXR is the CLI's: the same header attributes (the
+    `strahlSettings` record of the render's settings included, so that
+    `strahl merge` takes bands from either), the same channel bits, the same
+    bytes."""
     with OpenEXR.File(str(py), separate_channels=True) as a, OpenEXR.File(str(cli), separate_channels=True) as b:
         ha, hb = dict(a.header()), dict(b.header())
-        assert "strahlSettings" not in ha and "strahlSettings" in hb
-        hb.pop("strahlSettings")
+        assert "strahlSettings" in ha and "strahlSettings" in hb
         assert ha.keys() == hb.keys()
         for key in ha:
             assert str(ha[key]) == str(hb[key]), key
         ca, cb = a.channels(), b.channels()
-        assert sorted(ca) == sorted(cb) == ["A", "B", "G", "R"]
+        assert sorted(ca) == sorted(cb) and {"A", "B", "G", "R"} <= set(ca)
         for c in ca:
             pa, pb = np.asarray(ca[c].pixels), np.asarray(cb[c].pixels)
             assert pa.dtype == pb.dtype and pa.tobytes() == pb.tobytes(), c
+    assert py.read_bytes() == cli.read_bytes()
 
 
 def bits(a):
@@ -94,6 +95,7 @@ def test_image_from_an_array_round_trips(tmp_path):
     assert np.array_equal(image.array, pixels)
     image.save(tmp_path / "x.exr")
     assert np.array_equal(read_exr(tmp_path / "x.exr"), pixels)
+    assert image.aovs == []  # an image from an array has no passes
     with pytest.raises(ValueError):
         strahl.Image(np.zeros((5, 7, 3), dtype=np.float32))
     with pytest.raises(TypeError):

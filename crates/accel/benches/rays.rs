@@ -183,7 +183,9 @@ fn shadow_rays(s: &Scene, bvh: &Bvh, primary: &[Ray]) -> Vec<Ray> {
 /// processes on a shared machine (valid for the 1-thread runs, where only
 /// one thread works).
 fn cpu_seconds() -> f64 {
+    // SAFETY: rusage is plain integers, for which all zeros is a valid value.
     let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `u` is a valid, writable rusage; getrusage only writes it.
     unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
     let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
     tv(u.ru_utime) + tv(u.ru_stime)

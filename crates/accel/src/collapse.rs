@@ -93,7 +93,12 @@ impl Kids {
 
 /// A slice that tasks write to at disjoint indices.
 struct Disjoint<T>(*mut T, usize);
+// SAFETY: sharing the pointer between tasks is sound because `write`'s
+// contract gives every index one writer and no reader until all writers
+// are done; the values moved across threads are `Send`.
 unsafe impl<T: Send> Sync for Disjoint<T> {}
+// SAFETY: as for `Sync`: the slice it points into outlives every task
+// (the caller joins them before reading), and `T: Send`.
 unsafe impl<T: Send> Send for Disjoint<T> {}
 impl<T> Disjoint<T> {
     /// # Safety
@@ -101,6 +106,8 @@ impl<T> Disjoint<T> {
     /// writers have finished.
     unsafe fn write(&self, i: usize, v: T) {
         assert!(i < self.1);
+        // SAFETY: i is in bounds (checked above), and the caller guarantees
+        // that no other task writes or reads index i meanwhile.
         unsafe { self.0.add(i).write(v) }
     }
 }

@@ -6,12 +6,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, anyhow, bail};
-use strahl_image::{ExrBandImage, ExrOptions, read_exr_band};
+use strahl_image::{ExrBandImage, ExrLayer, ExrOptions, read_exr_band};
 
 use crate::interrupt::TempFile;
 use crate::output::OutputFormat;
 use crate::settings::{self, usage};
-use crate::settings_record::{SETTINGS_ATTRIBUTE, differences};
+use strahl_shade::{SETTINGS_ATTRIBUTE, record_differences as differences};
 
 #[derive(clap::Args, Debug)]
 pub struct MergeArgs {
@@ -69,8 +69,20 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         band: None,
         text_attributes: vec![(SETTINGS_ATTRIBUTE.to_string(), bands[0].settings.clone())],
     };
+    // The passes, band after band (the same layers in every band: checked).
+    let layers: Vec<(String, Vec<&str>, Vec<f32>)> = first
+        .layers
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            let values = bands.iter().flat_map(|b| b.image.layers[k].values.iter().copied()).collect();
+            (l.name.clone(), l.channels.iter().map(String::as_str).collect(), values)
+        })
+        .collect();
+    let exr_layers: Vec<ExrLayer> =
+        layers.iter().map(|(name, channels, values)| ExrLayer { name, channels, values }).collect();
     let temp = TempFile::beside(&output.path);
-    strahl_image::write_exr_with(temp.path(), width, height, &pixels, &options)
+    strahl_image::write_exr_layers(temp.path(), width, height, &pixels, &exr_layers, &options)
         .map_err(|e| anyhow!(e))
         .and_then(|()| temp.persist(&output.path).context("cannot move the finished file into place"))
         .with_context(|| format!("{}: cannot write the image", output.path.display()))?;
@@ -92,6 +104,19 @@ fn check_same_image(bands: &[Band]) -> anyhow::Result<()> {
         }
         if band.image.precision != first.image.precision {
             bail!("{} and {} store different float precisions", first.name(), band.name());
+        }
+        let layout = |b: &Band| -> Vec<(String, Vec<String>)> {
+            b.image.layers.iter().map(|l| (l.name.clone(), l.channels.clone())).collect()
+        };
+        if layout(band) != layout(first) {
+            let names = |b: &Band| b.image.layers.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ");
+            bail!(
+                "{} and {} hold different passes: [{}] and [{}]",
+                first.name(),
+                band.name(),
+                names(first),
+                names(band)
+            );
         }
     }
     Ok(())

@@ -1,21 +1,19 @@
-//! `strahl render`: flags → checked jobs (one per frame) → load → BVH →
-//! render → write; the BVH is kept from frame to frame while the geometry
-//! does not move.
+//! `strahl render`: flags → checked jobs (one per frame) → load → a
+//! checked request → the prepared scene (its BVH kept from frame to frame
+//! while the geometry does not move) → render → write.
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use glam::Vec3;
-use strahl_accel::SceneBvh;
-use strahl_shade::{build_accel, placements, render_rows};
+use strahl_shade::{Pass, Prepared, RenderRequest, Reuse, SETTINGS_ATTRIBUTE, render, settings_record};
 
 use crate::frames::{self, FrameRange};
 use crate::image_args::ImageArgs;
-use crate::output::{self, ExrHeader, Output, PngTransform};
+use crate::output::{self, ExrHeader, Output, OutputFormat, PngTransform};
 use crate::progress::Progress;
 use crate::scene_args::{self, SceneArgs};
 use crate::settings::{self, WriteOptions};
-use crate::settings_record::{SETTINGS_ATTRIBUTE, settings_record};
 use crate::tile::{self, Tile};
 
 #[derive(clap::Args, Debug)]
@@ -36,7 +34,14 @@ pub struct RenderArgs {
     #[arg(long, value_name = "K/N", value_parser = crate::tile::parse_tile)]
     pub tile: Option<Tile>,
 
-    /// Write EXR as 16-bit half floats instead of 32-bit floats.
+    /// Also write these passes into every EXR output, as LAYER.CHANNEL
+    /// channels beside R, G, B, A: comma-separated names from ambient,
+    /// diffuse, specular, emission, shadowed, lights, normal, depth,
+    /// position, uv, or all. PNG outputs get the beauty only.
+    #[arg(long, value_name = "LIST", value_parser = parse_aov)]
+    pub aov: Option<AovList>,
+
+    /// Write EXR as 16-bit half floats instead of 32-bit floats (passes too).
     #[arg(long)]
     pub half: bool,
 
@@ -60,6 +65,21 @@ pub struct RenderArgs {
     /// Skip a frame (or the image) whose output files all exist already.
     #[arg(long)]
     pub skip_existing: bool,
+}
+
+/// The passes of `--aov`, in layer order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct AovList(pub Vec<Pass>);
+
+fn parse_aov(s: &str) -> Result<AovList, String> {
+    Pass::try_parse_list(s).map(AovList)
+}
+
+impl RenderArgs {
+    /// The passes asked for (none without `--aov`).
+    pub fn passes(&self) -> &[Pass] {
+        self.aov.as_ref().map_or(&[], |a| &a.0)
+    }
 }
 
 /// One image to render: the frame (with `--frame`/`--frames`), its time and
@@ -120,6 +140,15 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             tile::check_outputs(t, &job.outputs)?;
         }
     }
+    if args.aov.is_some()
+        && let Some(job) = jobs.first()
+        && job.outputs.iter().all(|o| o.format != OutputFormat::Exr)
+    {
+        return Err(settings::usage(format!(
+            "--aov: the passes are written into EXR outputs, and {} is not one (PNG gets the beauty only)",
+            job.outputs[0].path.display()
+        )));
+    }
     let write_options = WriteOptions { half: args.half, png_transform: args.png_transform };
     crate::interrupt::install();
     if let Some(n) = args.threads {
@@ -139,11 +168,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     // The file is read once, however many frames are rendered.
     let file = strahl_scene::SceneFile::read(&args.scene.scene_file)?;
     let mut options = args.scene.load_options();
+    options.texcoord0 = args.passes().contains(&Pass::Uv);
     let mut warned = std::collections::HashSet::new();
-    // The BVH of the last frame, kept while the geometry does not move;
-    // when only instances move, only its top level is rebuilt.
-    let mut cached: Option<(Geometry, SceneBvh)> = None;
-    let several = jobs.len() > 1;
+    // The last frame's scene and BVH, for the next frame to reuse.
+    let mut prepared: Option<Prepared> = None;
+    let cancel = AtomicBool::new(false); // Ctrl-C ends the process instead
     for job in &jobs {
         if args.skip_existing && all_exist(job) {
             if !args.quiet {
@@ -162,39 +191,39 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
                 }
             }
         }
-        let render_settings = args.image.render_settings(scene.active_camera())?;
-        let (width, height) = (render_settings.width, render_settings.height);
-        settings::check_framebuffer(width, height, rayon::current_num_threads(), args.scene.max_memory())?;
-        let rows = args.tile.map(|t| t.try_rows(height)).transpose()?;
+        let threads = rayon::current_num_threads();
+        let render_options = args.image.render_options(args.tile, args.passes(), threads, args.scene.max_memory());
+        let request = RenderRequest::new(&scene, &render_options).map_err(|e| settings::usage(e.to_string()))?;
+        let settings = request.settings();
+        let (width, height) = (settings.width, settings.height);
 
         let start = Instant::now();
-        let geometry = if several { Geometry::of(&scene) } else { Geometry::default() };
-        let reuse = several && cached.as_ref().is_some_and(|(g, _)| g.positions == geometry.positions);
-        let mut bvh_note = "";
-        match cached.as_mut() {
-            Some((g, bvh)) if reuse => {
-                if g.placements == geometry.placements {
-                    bvh_note = " (reused: geometry unchanged)";
-                } else {
-                    bvh.place_instances(&geometry.placements);
-                    bvh_note = " (top level only: instances moved)";
-                }
-                *g = geometry;
+        let bvh_note = match prepared.as_mut() {
+            Some(p) => match p.next_frame(scene) {
+                Reuse::Kept => " (reused: geometry unchanged)",
+                Reuse::TopLevel => " (top level only: instances moved)",
+                Reuse::Rebuilt => "",
+            },
+            None => {
+                prepared = Some(Prepared::new(scene));
+                ""
             }
-            // Triangles of MASK/BLEND materials flagged for the any-hit path.
-            _ => cached = Some((geometry, build_accel(&scene))),
-        }
-        let Some((_, bvh)) = cached.as_ref() else { unreachable!("set above") };
+        };
+        let Some(prepared) = prepared.as_ref() else { unreachable!("set above") };
         let build_time = start.elapsed();
 
+        let rows = request.rows();
         let exr_header = ExrHeader {
-            band: rows.clone().map(|r| strahl_image::ExrBand { display_height: height, first_row: r.start }),
-            text_attributes: vec![(SETTINGS_ATTRIBUTE.to_string(), settings_record(args, width, height, job.time))],
+            band: args.tile.map(|_| strahl_image::ExrBand { display_height: height, first_row: rows.start }),
+            text_attributes: vec![(
+                SETTINGS_ATTRIBUTE.to_string(),
+                settings_record(&args.scene.scene_file, &options, &request, args.half),
+            )],
         };
-        let rows = rows.unwrap_or(0..height);
         let progress = Progress::new(rows.len(), args.quiet);
         let start = Instant::now();
-        let (film, rays) = render_rows(&scene, bvh, &render_settings, rows, &|done, _| progress.rows_done(done));
+        let rendered = render(prepared, &request, &|done, _| progress.rows_done(done), &cancel)?;
+        let (film, rays) = (rendered.film, rendered.rays);
         let render_time = start.elapsed();
         progress.finish();
 
@@ -203,6 +232,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             output::write(&film, out, &write_options, &exr_header)?;
         }
         let write_time = start.elapsed();
+        let scene = prepared.scene();
 
         if !args.quiet {
             let total_rays = (rays.camera + rays.shadow) as f64;
@@ -210,9 +240,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             let frame = job.frame.map_or(String::new(), |n| format!("frame {n}: "));
             eprintln!(
                 "strahl: {frame}{width}×{height} at {} spp, {} triangles{}: load {:.2} s, BVH {:.2} s{bvh_note}, render {:.2} s ({:.1} Mrays/s), write {:.2} s → {}",
-                render_settings.spp,
+                settings.spp,
                 scene.triangle_count(),
-                instanced_note(&scene),
+                instanced_note(scene),
                 load_time.as_secs_f64(),
                 build_time.as_secs_f64(),
                 render_time.as_secs_f64(),
@@ -223,23 +253,6 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// What decides whether a frame's BVH can be kept: the baked and the
-/// instanced meshes' positions, and (top level only) the placements.
-#[derive(Default)]
-struct Geometry {
-    positions: (Vec<[Vec3; 3]>, Vec<Vec<[Vec3; 3]>>),
-    placements: Vec<strahl_accel::Placement>,
-}
-
-impl Geometry {
-    fn of(scene: &strahl_scene::Scene) -> Geometry {
-        Geometry {
-            positions: (scene.positions().to_vec(), scene.meshes().iter().map(|m| m.positions.clone()).collect()),
-            placements: placements(scene),
-        }
-    }
 }
 
 /// " + 2 instanced meshes (871414 triangles) drawn 10000 times" for the

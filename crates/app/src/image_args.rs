@@ -3,7 +3,7 @@
 //! exported scene is made for exactly the image `render` would make.
 use glam::Vec3;
 use strahl_scene::Camera;
-use strahl_shade::RenderSettings;
+use strahl_shade::{Pass, RenderOptions, RenderSettings, Tile};
 
 use crate::settings::{self, TextureDecodeArg};
 
@@ -35,6 +35,29 @@ pub struct ImageArgs {
 }
 
 impl ImageArgs {
+    /// The request's options from these flags and the rest of render's
+    /// (checked by `RenderRequest::new`).
+    pub fn render_options(
+        &self,
+        tile: Option<Tile>,
+        passes: &[Pass],
+        threads: usize,
+        max_memory: u64,
+    ) -> RenderOptions {
+        RenderOptions {
+            width: self.width,
+            height: self.height,
+            spp: self.spp,
+            ambient: self.ambient,
+            background: self.background,
+            texture_decode: self.texture_decode.into(),
+            tile,
+            passes: passes.to_vec(),
+            threads,
+            max_memory,
+        }
+    }
+
     /// The checked settings for `camera` (the image size rules of
     /// [`settings::image_size`]).
     pub fn render_settings(&self, camera: &Camera) -> anyhow::Result<RenderSettings> {

@@ -17,7 +17,6 @@ mod output;
 mod progress;
 mod scene_args;
 mod settings;
-mod settings_record;
 mod slurm_jobs;
 mod slurm_script;
 mod tile;

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use strahl_image::{ExrBand, ExrOptions, ExrPrecision};
+use strahl_image::{ExrBand, ExrLayer, ExrOptions, ExrPrecision};
 use strahl_shade::Film;
 
 use crate::interrupt::TempFile;
@@ -38,7 +38,8 @@ pub struct ExrHeader {
     pub text_attributes: Vec<(String, String)>,
 }
 
-/// Writes `film` to `output`, with `exr` in the header where it is an EXR.
+/// Writes `film` to `output`, with `exr` in the header where it is an EXR;
+/// an EXR carries the film's passes, a PNG the beauty only.
 pub fn write(film: &Film, output: &Output, options: &WriteOptions, exr: &ExrHeader) -> anyhow::Result<()> {
     let temp = TempFile::beside(&output.path);
     let (w, h, pixels) = (film.width, film.height, &film.pixels[..]);
@@ -46,7 +47,12 @@ pub fn write(film: &Film, output: &Output, options: &WriteOptions, exr: &ExrHead
         OutputFormat::Exr => {
             let precision = if options.half { ExrPrecision::Half } else { ExrPrecision::Float };
             let exr_options = ExrOptions { precision, band: exr.band, text_attributes: exr.text_attributes.clone() };
-            strahl_image::write_exr_with(temp.path(), w, h, pixels, &exr_options)
+            let layers: Vec<ExrLayer> = film
+                .passes
+                .iter()
+                .map(|p| ExrLayer { name: &p.name, channels: p.channels, values: &p.values })
+                .collect();
+            strahl_image::write_exr_layers(temp.path(), w, h, pixels, &layers, &exr_options)
         }
         OutputFormat::Png => strahl_image::write_png(temp.path(), w, h, pixels, options.png_transform.into()),
     }

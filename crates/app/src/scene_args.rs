@@ -105,6 +105,7 @@ impl SceneArgs {
             allow_paths: self.allow_paths.clone(),
             time: self.time.or(self.frame.map(|n| frame_time(n, self.fps))),
             animation: self.animation.as_deref().map(parse_animation),
+            texcoord0: false,
         }
     }
 

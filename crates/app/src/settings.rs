@@ -71,12 +71,6 @@ pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> a
     strahl_shade::image_size(width, height, camera).map_err(usage)
 }
 
-/// Refuses an image whose buffers (and `threads` rendering threads'
-/// scratch) would not fit in `max_memory`.
-pub fn check_framebuffer(width: u32, height: u32, threads: usize, max_memory: u64) -> anyhow::Result<()> {
-    strahl_shade::check_framebuffer(width, height, threads, max_memory).map_err(usage)
-}
-
 /// Options of the written files.
 #[derive(Clone, Copy, Debug)]
 pub struct WriteOptions {

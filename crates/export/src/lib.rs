@@ -31,8 +31,8 @@ pub use error::ExportError;
 pub use pov_light::{PovFade, pov_fade};
 pub use warnings::ExportWarning;
 
+use strahl_scene::RenderSettings;
 use strahl_scene::Scene;
-use strahl_shade::RenderSettings;
 
 /// The renderer the scene is written for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -391,7 +391,7 @@ fn write_camera(pov: &mut String, view: &SceneView, width: u32, height: u32, war
     };
 }
 
-fn ini_file(name: &str, settings: &strahl_shade::RenderSettings) -> String {
+fn ini_file(name: &str, settings: &strahl_scene::RenderSettings) -> String {
     let mut ini = String::new();
     let _ = writeln!(ini, "; Written by strahl export: `povray {name}.ini` renders {name}.pov to {name}.exr (linear).");
     let _ = writeln!(ini, "Input_File_Name={name}.pov");

@@ -3,8 +3,8 @@
 //! by a constant colour (the part of the material a target's texture must
 //! carry), so that the target filters the same linear values strahl does.
 use glam::Vec3;
+use strahl_scene::TextureDecode;
 use strahl_scene::{Sampler, Texture, Wrap};
-use strahl_shade::TextureDecode;
 
 use crate::ExportError;
 
@@ -109,18 +109,10 @@ pub fn unroll_all(sampler: Sampler, size: (u32, u32), coords: &[glam::Vec2]) -> 
     (Unroll { s: s.unwrap_or_default(), t: t.unwrap_or_default() }, [s.is_none(), t.is_none()])
 }
 
-/// Every 8-bit channel value → linear, exactly as strahl's lookup table.
-pub fn decode_table(decode: TextureDecode) -> [f32; 256] {
-    match decode {
-        TextureDecode::Srgb => strahl_image::srgb::decode_table_8bit(),
-        TextureDecode::Raw => std::array::from_fn(|i| i as f32 / 255.0),
-    }
-}
-
 /// `texture` decoded, times `factor`, unrolled as asked, as EXR bytes.
 pub fn bake(texture: &Texture, decode: TextureDecode, factor: Vec3, unroll: Unroll) -> Result<Vec<u8>, ExportError> {
     let (w, h) = (texture.width as usize, texture.height as usize);
-    let table = decode_table(decode);
+    let table = decode.table();
     encode_exr(unroll.s.size(w), unroll.t.size(h), &texture.name, |x, y| {
         let [r, g, b] = texture.texels[unroll.t.source(y, h) * w + unroll.s.source(x, w)];
         let v = Vec3::new(table[r as usize], table[g as usize], table[b as usize]) * factor;
@@ -153,18 +145,6 @@ pub fn encode_exr(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn decode_matches_the_renderer() {
-        let table = strahl_shade::TexelDecode::new(TextureDecode::Srgb);
-        let tex = Texture { name: "t".into(), width: 1, height: 1, texels: vec![[200, 10, 0]], alpha: Vec::new() };
-        let r =
-            strahl_scene::TextureRef { texture: 0, sampler: Default::default(), transform: glam::Affine2::IDENTITY };
-        let v = table.sample(&tex, &r, glam::Vec2::splat(0.5));
-        let d = decode_table(TextureDecode::Srgb);
-        assert_eq!(v, Vec3::new(d[200], d[10], d[0]));
-        assert_eq!(decode_table(TextureDecode::Raw)[51], 0.2);
-    }
 
     #[test]
     fn mirrored_unroll_reads_back_mirrored() {

@@ -17,9 +17,21 @@ pub struct ExrBandImage {
     pub first_row: u32,
     /// Linear RGBA, row-major, the band's top row first.
     pub pixels: Vec<[f32; 4]>,
+    /// The other channels (passes), grouped by the prefix before their
+    /// last dot, sorted by name.
+    pub layers: Vec<ExrBandLayer>,
     pub precision: ExrPrecision,
     /// The header's text attributes (name, value), sorted by name.
     pub text_attributes: Vec<(String, String)>,
+}
+
+/// A layer of channels `name.CHANNEL` read back: `channels` in the file's
+/// (sorted) order, their values interleaved per pixel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExrBandLayer {
+    pub name: String,
+    pub channels: Vec<String>,
+    pub values: Vec<f32>,
 }
 
 impl ExrBandImage {
@@ -54,8 +66,9 @@ pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Er
     }
 
     let names: Vec<String> = layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
-    if names != ["A", "B", "G", "R"] {
-        return Err(format!("has channels {}, not R, G, B, A", names.join(", ")).into());
+    let beauty: Vec<&String> = names.iter().filter(|n| !n.contains('.')).collect();
+    if beauty != ["A", "B", "G", "R"] {
+        return Err(format!("has channels {}, not R, G, B, A (and LAYER.CHANNEL passes)", names.join(", ")).into());
     }
     let planes: Vec<(Vec<f32>, ExrPrecision)> = layer
         .channel_data
@@ -71,8 +84,26 @@ pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Er
     if planes.iter().any(|(_, p)| *p != precision) {
         return Err("its channels mix half and full floats".into());
     }
-    let [a, b, g, r] = [&planes[0].0, &planes[1].0, &planes[2].0, &planes[3].0];
+    let plane = |name: &str| &planes[names.iter().position(|n| n == name).expect("checked above")].0;
+    let [a, b, g, r] = [plane("A"), plane("B"), plane("G"), plane("R")];
     let pixels = (0..r.len()).map(|i| [r[i], g[i], b[i], a[i]]).collect();
+    let mut layers: Vec<ExrBandLayer> = Vec::new();
+    for name in &names {
+        let Some((layer_name, channel)) = name.rsplit_once('.') else { continue };
+        match layers.iter_mut().find(|l| l.name == layer_name) {
+            Some(l) => l.channels.push(channel.to_string()),
+            None => layers.push(ExrBandLayer {
+                name: layer_name.to_string(),
+                channels: vec![channel.to_string()],
+                values: Vec::new(),
+            }),
+        }
+    }
+    for layer in &mut layers {
+        let columns: Vec<&Vec<f32>> = layer.channels.iter().map(|c| plane(&format!("{}.{c}", layer.name))).collect();
+        layer.values = (0..r.len()).flat_map(|i| columns.iter().map(move |col| col[i])).collect();
+    }
+    layers.sort_by(|x, y| x.name.cmp(&y.name));
 
     let mut text_attributes: Vec<(String, String)> = image
         .attributes
@@ -91,6 +122,7 @@ pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Er
         display_height: u32::try_from(display.size.height())?,
         first_row: first_row as u32,
         pixels,
+        layers,
         precision,
         text_attributes,
     })
@@ -137,5 +169,50 @@ mod tests {
         let path = dir.path().join("x.exr");
         std::fs::write(&path, b"not an exr").unwrap();
         assert!(read_exr_band(&path).is_err());
+    }
+
+    #[test]
+    fn layers_read_back_beside_the_beauty() {
+        use crate::{ExrLayer, write_exr_layers};
+        let dir = tempfile::tempdir().unwrap();
+        let pixels = [[1.0, 2.0, 3.0, 1.0], [4.0, 5.0, 6.0, 0.5]];
+        let diffuse = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6];
+        let depth = [7.0, 8.0];
+        let layers = [
+            ExrLayer { name: "diffuse", channels: &["R", "G", "B"], values: &diffuse },
+            ExrLayer { name: "depth", channels: &["Z"], values: &depth },
+        ];
+        for precision in [ExrPrecision::Float, ExrPrecision::Half] {
+            let path = dir.path().join("layers.exr");
+            let options = ExrOptions { precision, ..ExrOptions::default() };
+            write_exr_layers(&path, 2, 1, &pixels, &layers, &options).unwrap();
+            let image = read_exr_band(&path).unwrap();
+            assert_eq!(image.pixels, pixels);
+            let names: Vec<&str> = image.layers.iter().map(|l| l.name.as_str()).collect();
+            assert_eq!(names, ["depth", "diffuse"]);
+            assert_eq!(image.layers[0].values, depth);
+            // The file stores channels sorted: B, G, R.
+            assert_eq!(image.layers[1].channels, ["B", "G", "R"]);
+            let back: Vec<f32> = image.layers[1].values.clone();
+            let expect: Vec<f32> = [0.3f32, 0.2, 0.1, 0.6, 0.5, 0.4]
+                .iter()
+                .map(|&v| if precision == ExrPrecision::Half { half::f16::from_f32(v).to_f32() } else { v })
+                .collect();
+            assert_eq!(back, expect);
+        }
+        let bad = [ExrLayer { name: "depth", channels: &["Z"], values: &[1.0] }];
+        let e = write_exr_layers(&dir.path().join("bad.exr"), 2, 1, &pixels, &bad, &ExrOptions::default());
+        assert!(e.unwrap_err().to_string().contains("layer depth"));
+    }
+
+    #[test]
+    fn no_layers_is_the_plain_file() {
+        use crate::write_exr_layers;
+        let dir = tempfile::tempdir().unwrap();
+        let pixels = [[1.0, 2.0, 3.0, 1.0], [4.0, 5.0, 6.0, 0.5]];
+        let (a, b) = (dir.path().join("a.exr"), dir.path().join("b.exr"));
+        write_exr_with(&a, 2, 1, &pixels, &ExrOptions::default()).unwrap();
+        write_exr_layers(&b, 2, 1, &pixels, &[], &ExrOptions::default()).unwrap();
+        assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
     }
 }

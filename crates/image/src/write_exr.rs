@@ -49,6 +49,16 @@ pub fn write_exr(
     write_exr_with(path, width, height, pixels, &ExrOptions { precision, ..ExrOptions::default() })
 }
 
+/// A layer written beside the RGBA beauty (a pass): channels
+/// `name.CHANNEL`, `channels.len()` values per pixel, interleaved, in the
+/// beauty's pixel order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExrLayer<'a> {
+    pub name: &'a str,
+    pub channels: &'a [&'a str],
+    pub values: &'a [f32],
+}
+
 /// [`write_exr`] with a band and header attributes: `pixels` holds
 /// `width × height` pixels, rows `band.first_row ..` of the whole image.
 /// The same pixels and options give the same bytes.
@@ -59,8 +69,35 @@ pub fn write_exr_with(
     pixels: &[[f32; 4]],
     options: &ExrOptions,
 ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    write_exr_layers(path, width, height, pixels, &[], options)
+}
+
+/// [`write_exr_with`] with extra layers in the same part (contract,
+/// Passes): the beauty stays `R, G, B, A`, each layer adds
+/// `LAYER.CHANNEL` channels of the same precision. Without layers the
+/// file is exactly [`write_exr_with`]'s.
+pub fn write_exr_layers(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[[f32; 4]],
+    layers: &[ExrLayer],
+    options: &ExrOptions,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     use exr::prelude::*;
     check_size(width, height, pixels)?;
+    for layer in layers {
+        if layer.channels.is_empty() || layer.values.len() != pixels.len() * layer.channels.len() {
+            return Err(format!(
+                "layer {}: {} values for {} pixels of {} channels",
+                layer.name,
+                layer.values.len(),
+                pixels.len(),
+                layer.channels.len()
+            )
+            .into());
+        }
+    }
     let band = options.band.unwrap_or(ExrBand { display_height: height, first_row: 0 });
     if band.first_row.checked_add(height).is_none_or(|end| end > band.display_height) {
         return Err(format!(
@@ -85,6 +122,11 @@ pub fn write_exr_with(
     let display = ImageAttributes::new(IntegerBounds::new((0, 0), (w, band.display_height as usize)));
     let px = |p: Vec2<usize>| pixels[p.y() * w + p.x()];
     let file = BufWriter::new(File::create(path)?);
+    if !layers.is_empty() {
+        let channels = any_channels(pixels, layers, options.precision);
+        Image::new(display, Layer::new((w, h), layer_attributes, encoding, channels)).write().to_buffered(file)?;
+        return Ok(());
+    }
     match options.precision {
         ExrPrecision::Half => {
             let channels = SpecificChannels::rgba(|p: Vec2<usize>| {
@@ -102,6 +144,33 @@ pub fn write_exr_with(
         }
     }
     Ok(())
+}
+
+/// Every channel as its own plane: R, G, B, A of the beauty, then each
+/// layer's, sorted by name as EXR stores them.
+fn any_channels(
+    pixels: &[[f32; 4]],
+    layers: &[ExrLayer],
+    precision: ExrPrecision,
+) -> exr::prelude::AnyChannels<exr::prelude::FlatSamples> {
+    use exr::prelude::*;
+    let samples = |plane: Vec<f32>| match precision {
+        ExrPrecision::Float => FlatSamples::F32(plane),
+        ExrPrecision::Half => FlatSamples::F16(plane.into_iter().map(f16::from_f32).collect()),
+    };
+    let mut list: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::new();
+    for (c, name) in ["R", "G", "B", "A"].into_iter().enumerate() {
+        list.push(AnyChannel::new(name, samples(pixels.iter().map(|p| p[c]).collect())));
+    }
+    for layer in layers {
+        let n = layer.channels.len();
+        for (c, channel) in layer.channels.iter().enumerate() {
+            let name = format!("{}.{channel}", layer.name);
+            let plane = layer.values.iter().skip(c).step_by(n).copied().collect();
+            list.push(AnyChannel::new(Text::from_slice_unchecked(name.as_bytes()), samples(plane)));
+        }
+    }
+    AnyChannels::sort(list)
 }
 
 #[cfg(test)]

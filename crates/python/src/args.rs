@@ -5,7 +5,7 @@ use glam::Vec3;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use strahl_scene::{AnimationSelect, CameraSelect, LightUnits};
-use strahl_shade::TextureDecode;
+use strahl_shade::{Pass, TextureDecode, Tile};
 
 use crate::errors::value_error;
 
@@ -89,6 +89,34 @@ pub fn color(name: &str, value: Option<&Bound<'_, PyAny>>) -> PyResult<Vec3> {
         return Err(value_error(format!("{name}: expected three numbers r,g,b, got {}", rgb.len())));
     };
     strahl_shade::check_color([r, g, b]).map_err(|e| value_error(format!("{name}: {e}")))
+}
+
+/// `aovs=`: a list of pass names, or one comma-separated string (as
+/// `--aov`); `None`: no passes.
+pub fn passes(value: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Pass>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else { return Ok(Vec::new()) };
+    let list = match value.extract::<String>() {
+        Ok(s) => s,
+        Err(_) => value
+            .extract::<Vec<String>>()
+            .map_err(|_| PyTypeError::new_err("aovs must be a list of pass names or a string 'a,b,...'"))?
+            .join(","),
+    };
+    Pass::try_parse_list(&list).map_err(|e| value_error(format!("aovs: {e}")))
+}
+
+/// `tile=`: band K of N as "K/N" or (K, N) (as `--tile`); `None`: the
+/// whole image.
+pub fn tile(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Tile>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else { return Ok(None) };
+    let text = match value.extract::<String>() {
+        Ok(s) => s,
+        Err(_) => match value.extract::<(i64, i64)>() {
+            Ok((k, n)) => format!("{k}/{n}"),
+            Err(_) => return Err(PyTypeError::new_err("tile must be 'K/N' or a pair (K, N)")),
+        },
+    };
+    text.parse::<Tile>().map(Some).map_err(|e| value_error(format!("tile: {e}")))
 }
 
 /// `time=`: seconds, finite (as `--time`); `None`: nothing animated.

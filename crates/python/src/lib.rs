@@ -45,7 +45,7 @@ fn load(
 
 /// `load(path, ...)` then `Scene.render(...)`, in one call.
 #[pyfunction]
-#[pyo3(name = "render", signature = (path, *, scene=None, camera=None, light_units="photometric", headlight=true, texture_decode="srgb", max_memory=None, time=None, animation=None, allow_paths=Vec::new(), width=None, height=None, spp=1, ambient=None, background=None, threads=None, progress=None))]
+#[pyo3(name = "render", signature = (path, *, scene=None, camera=None, light_units="photometric", headlight=true, texture_decode="srgb", max_memory=None, time=None, animation=None, allow_paths=Vec::new(), width=None, height=None, spp=1, ambient=None, background=None, threads=None, progress=None, aovs=None, tile=None))]
 #[allow(clippy::too_many_arguments)]
 fn render_file(
     py: Python<'_>,
@@ -66,11 +66,25 @@ fn render_file(
     background: Option<&Bound<'_, PyAny>>,
     threads: Option<i64>,
     progress: Option<&Bound<'_, PyAny>>,
+    aovs: Option<&Bound<'_, PyAny>>,
+    tile: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyImage> {
     let a =
         LoadArgs { scene, camera, light_units, headlight, texture_decode, max_memory, time, animation, allow_paths };
     let loaded = scene::load(py, path, &a)?;
-    let a = RenderArgs { width, height, spp, ambient, background, texture_decode: None, threads, time: None, progress };
+    let a = RenderArgs {
+        width,
+        height,
+        spp,
+        ambient,
+        background,
+        texture_decode: None,
+        threads,
+        time: None,
+        progress,
+        aovs,
+        tile,
+    };
     scene::render_scene(py, loaded.loaded(), &a)
 }
 

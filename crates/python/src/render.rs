@@ -8,7 +8,7 @@ use std::sync::{Condvar, Mutex, PoisonError};
 use std::time::Duration;
 
 use pyo3::prelude::*;
-use strahl_shade::{Film, RayCounts, RenderSettings, render_cancellable};
+use strahl_shade::{Cancelled, Film, RenderRequest, Rendered, render};
 
 use crate::errors::RenderError;
 use crate::scene::Loaded;
@@ -18,7 +18,7 @@ const SLICE: Duration = Duration::from_millis(50);
 
 /// What the render thread hands back: `Err` when it panicked (a bug),
 /// `Ok(None)` when it was cancelled.
-type Outcome = std::thread::Result<Option<(Film, RayCounts)>>;
+type Outcome = std::thread::Result<Result<Rendered, Cancelled>>;
 
 /// The render thread's outcome, once there.
 #[derive(Default)]
@@ -54,7 +54,7 @@ impl Handoff {
 pub fn render_interruptible(
     py: Python<'_>,
     loaded: &Loaded,
-    settings: &RenderSettings,
+    request: &RenderRequest,
     threads: Option<usize>,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Film> {
@@ -67,7 +67,7 @@ pub fn render_interruptible(
         ),
         None => None,
     };
-    let rows = settings.height as usize;
+    let rows = request.rows().len();
     let rows_done = AtomicUsize::new(0);
     let cancel = AtomicBool::new(false);
     let handoff = Handoff::default();
@@ -77,7 +77,7 @@ pub fn render_interruptible(
                 let on_row = |done: usize, _: usize| {
                     rows_done.fetch_max(done, Ordering::Relaxed);
                 };
-                render_cancellable(&loaded.scene, &loaded.bvh, settings, &on_row, &cancel)
+                render(&loaded.prepared, request, &on_row, &cancel)
             };
             let outcome = catch_unwind(AssertUnwindSafe(|| match &pool {
                 Some(pool) => pool.install(job),
@@ -117,7 +117,7 @@ fn finish(
     rows: usize,
 ) -> PyResult<Film> {
     match outcome {
-        Ok(Some((film, _))) => {
+        Ok(Ok(Rendered { film, .. })) => {
             if let Some(callback) = progress
                 && reported != Some(rows)
             {
@@ -125,7 +125,7 @@ fn finish(
             }
             Ok(film)
         }
-        Ok(None) => Err(RenderError::new_err("the render was cancelled")),
+        Ok(Err(Cancelled)) => Err(RenderError::new_err("the render was cancelled")),
         Err(_) => Err(RenderError::new_err("internal error in the render (this is a bug; please report it)")),
     }
 }

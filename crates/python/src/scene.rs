@@ -4,9 +4,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use pyo3::prelude::*;
-use strahl_accel::SceneBvh;
-use strahl_scene::{LoadOptions, Scene};
-use strahl_shade::{RenderSettings, TextureDecode};
+use strahl_scene::LoadOptions;
+use strahl_shade::{Prepared, RenderOptions, RenderRequest, RequestError, TextureDecode};
 
 use crate::image::PyImage;
 use crate::{args, errors, render};
@@ -14,8 +13,9 @@ use crate::{args, errors, render};
 /// What a render needs, shared read-only by every render of the scene.
 pub struct Loaded {
     pub path: PathBuf,
-    pub scene: Scene,
-    pub bvh: SceneBvh,
+    /// The options it was loaded with (recorded in saved EXRs).
+    pub options: LoadOptions,
+    pub prepared: Prepared,
     /// The image memory limit (`max_memory=` of `load`).
     pub max_memory: u64,
     /// `texture_decode=` of `load`: the default of every render.
@@ -52,12 +52,13 @@ pub fn load(py: Python<'_>, path: PathBuf, a: &LoadArgs) -> PyResult<PyScene> {
         allow_paths: a.allow_paths.clone(),
         time: args::time(a.time)?,
         animation: args::animation(a.animation, a.time.is_some())?,
+        // Kept so that any render may ask for the uv pass.
+        texcoord0: true,
     };
     let texture_decode = args::texture_decode(a.texture_decode)?;
     let loaded = py.detach(|| {
-        let scene = strahl_scene::load(&path, &options)?;
-        let bvh = strahl_shade::build_accel(&scene);
-        Ok::<_, strahl_scene::LoadError>(Loaded { path, scene, bvh, max_memory, texture_decode })
+        let prepared = Prepared::new(strahl_scene::load(&path, &options)?);
+        Ok::<_, strahl_scene::LoadError>(Loaded { path, options, prepared, max_memory, texture_decode })
     });
     Ok(PyScene { inner: Arc::new(loaded.map_err(errors::from_load)?) })
 }
@@ -81,19 +82,19 @@ impl PyScene {
     /// them as "strahl: warning: ...").
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.inner.scene.warnings().to_vec()
+        self.inner.prepared.scene().warnings().to_vec()
     }
 
     /// Number of triangles (every instance counted).
     #[getter]
     fn triangle_count(&self) -> usize {
-        self.inner.scene.triangle_count()
+        self.inner.prepared.scene().triangle_count()
     }
 
     /// What was loaded: counts, the mapped lights and materials, the
     /// cameras and the warnings — the same content as `strahl info --json`.
     fn info(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let summary = strahl_scene::summary(&self.inner.scene);
+        let summary = strahl_scene::summary(self.inner.prepared.scene());
         let text = serde_json::to_string(&summary)
             .map_err(|e| errors::RenderError::new_err(format!("cannot write the summary as JSON: {e}")))?;
         Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
@@ -103,7 +104,13 @@ impl PyScene {
     /// into a new `Image`. The GIL is released while rendering; Ctrl-C
     /// (KeyboardInterrupt) stops the render within a fraction of a second.
     /// Same bits as `strahl render` with the same options, for any `threads`.
-    #[pyo3(signature = (*, width=None, height=None, spp=1, ambient=None, background=None, texture_decode=None, threads=None, time=None, progress=None))]
+    ///
+    /// `aovs` names passes to compute beside the beauty (a list of names
+    /// from "ambient", "diffuse", "specular", "emission", "shadowed",
+    /// "lights", "normal", "depth", "position", "uv", or "all"), read with
+    /// `Image.aov(name)`; `tile` renders only band K of N ("K/N" or
+    /// (K, N)), as `strahl render --tile`, for `strahl merge`.
+    #[pyo3(signature = (*, width=None, height=None, spp=1, ambient=None, background=None, texture_decode=None, threads=None, time=None, progress=None, aovs=None, tile=None))]
     #[allow(clippy::too_many_arguments)]
     fn render(
         &self,
@@ -117,13 +124,16 @@ impl PyScene {
         threads: Option<i64>,
         time: Option<&Bound<'_, PyAny>>,
         progress: Option<&Bound<'_, PyAny>>,
+        aovs: Option<&Bound<'_, PyAny>>,
+        tile: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyImage> {
-        let a = RenderArgs { width, height, spp, ambient, background, texture_decode, threads, time, progress };
+        let a =
+            RenderArgs { width, height, spp, ambient, background, texture_decode, threads, time, progress, aovs, tile };
         render_scene(py, &self.inner, &a)
     }
 
     fn __repr__(&self) -> String {
-        let s = &self.inner.scene;
+        let s = self.inner.prepared.scene();
         format!(
             "<strahl.Scene {:?}: {} triangles, {} lights, {} cameras>",
             self.inner.path.display().to_string(),
@@ -145,6 +155,8 @@ pub struct RenderArgs<'a, 'py> {
     pub threads: Option<i64>,
     pub time: Option<&'a Bound<'py, PyAny>>,
     pub progress: Option<&'a Bound<'py, PyAny>>,
+    pub aovs: Option<&'a Bound<'py, PyAny>>,
+    pub tile: Option<&'a Bound<'py, PyAny>>,
 }
 
 /// Checks every option (the CLI's ranges), the image size and its memory,
@@ -169,13 +181,25 @@ pub fn render_scene(py: Python<'_>, loaded: &Loaded, a: &RenderArgs) -> PyResult
             p.get_type().name()?
         )));
     }
-    let (width, height) =
-        strahl_shade::image_size(width, height, loaded.scene.active_camera()).map_err(errors::value_error)?;
-    let workers = threads.map_or_else(rayon::current_num_threads, |n| n as usize);
-    strahl_shade::check_framebuffer(width, height, workers, loaded.max_memory)
-        .map_err(pyo3::exceptions::PyMemoryError::new_err)?;
-    let settings = RenderSettings { width, height, spp, ambient, background, texture_decode };
+    let options = RenderOptions {
+        width,
+        height,
+        spp,
+        ambient,
+        background,
+        texture_decode,
+        tile: args::tile(a.tile)?,
+        passes: args::passes(a.aovs)?,
+        threads: threads.map_or_else(rayon::current_num_threads, |n| n as usize),
+        max_memory: loaded.max_memory,
+    };
+    let request = RenderRequest::new(loaded.prepared.scene(), &options).map_err(|e| match e {
+        RequestError::TooLarge(m) => pyo3::exceptions::PyMemoryError::new_err(m),
+        RequestError::Invalid(m) => errors::value_error(m),
+    })?;
     let progress = a.progress.filter(|p| !p.is_none());
-    let film = render::render_interruptible(py, loaded, &settings, threads.map(|n| n as usize), progress)?;
-    PyImage::from_film(py, film)
+    let film = render::render_interruptible(py, loaded, &request, threads.map(|n| n as usize), progress)?;
+    let record = |half| strahl_shade::settings_record(&loaded.path, &loaded.options, &request, half);
+    let band = request.tile().map(|_| (request.settings().height, request.rows().start));
+    PyImage::from_film(py, film, [record(false), record(true)], band)
 }

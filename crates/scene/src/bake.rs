@@ -25,6 +25,7 @@ fn place(mesh: &Triangles, instance: &Instance, out: &mut Triangles) {
     };
     copy(&mut out.base_uvs, &mesh.base_uvs);
     copy(&mut out.emissive_uvs, &mesh.emissive_uvs);
+    copy(&mut out.uvs0, &mesh.uvs0);
     out.colors.extend(mesh.colors.iter().map(|c| order.map(|k| c[k])));
     out.color_alphas.extend(mesh.color_alphas.iter().map(|a| order.map(|k| a[k])));
 }
@@ -39,6 +40,7 @@ impl Scene {
         let total = tris.len() + self.instanced_triangle_count() as usize;
         // Optional arrays: present when any part has them (zeros/white fill).
         let any = |f: fn(&Triangles) -> bool| f(&tris) || self.meshes().iter().any(f);
+        let uvs0 = any(|t| !t.uvs0.is_empty());
         let (base, emissive, colors, alphas) = (
             any(|t| !t.base_uvs.is_empty()),
             any(|t| !t.emissive_uvs.is_empty()),
@@ -51,6 +53,9 @@ impl Scene {
             }
             if emissive {
                 t.emissive_uvs.resize(len, [glam::Vec2::ZERO; 3]);
+            }
+            if uvs0 {
+                t.uvs0.resize(len, [glam::Vec2::ZERO; 3]);
             }
             if colors {
                 t.colors.resize(len, [Vec3::ONE; 3]);

@@ -60,6 +60,7 @@ mod instance;
 mod light;
 mod load;
 mod material;
+mod render_settings;
 mod scene;
 mod summary;
 mod texture;
@@ -76,6 +77,7 @@ pub use load::{
     default_max_memory, human_bytes, khr_texture_transform, load, load_bytes, parse_bytes,
 };
 pub use material::{AlphaMode, MAX_SHININESS, Material, MaterialModel, MaterialOverrides, Phong};
+pub use render_settings::{RenderSettings, TextureDecode};
 pub use scene::{Scene, SceneError, SceneParts, SceneStats};
 pub use summary::{
     CameraSummary, Counts, LightSummary, MaterialSummary, SceneSummary, TextureRefSummary, TextureSummary, summary,

@@ -105,6 +105,26 @@ pub enum LightKind {
     },
 }
 
+impl LightKind {
+    /// The KHR spot falloff t² at cos θ between the spot's axis and the
+    /// direction from the light to the point, with t the position of cos θ
+    /// between cos(outer) (t = 0) and cos(inner) (t = 1), clamped; inner =
+    /// outer is a hard edge. 1 for point and directional lights.
+    #[must_use]
+    pub fn spot_falloff(&self, cos_theta: f32) -> f32 {
+        let LightKind::Spot { inner_cone, outer_cone, .. } = *self else { return 1.0 };
+        let (cos_inner, cos_outer) = (inner_cone.cos(), outer_cone.cos());
+        let t = if cos_inner > cos_outer {
+            ((cos_theta - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0)
+        } else if cos_theta >= cos_outer {
+            1.0
+        } else {
+            0.0
+        };
+        t * t
+    }
+}
+
 impl Lightsource {
     /// The contract's mapping of a KHR_lights_punctual light (section
     /// Lights), before any `extras` override:

@@ -22,6 +22,7 @@ pub struct Scene {
     camera: usize,
     warnings: Vec<String>,
     stats: SceneStats,
+    keeps_texcoord0: bool,
 }
 
 /// The parts of a [`Scene`], unchecked: fill them (by hand or from
@@ -44,6 +45,9 @@ pub struct SceneParts {
     /// Non-fatal problems found while loading, one line each.
     pub warnings: Vec<String>,
     pub stats: SceneStats,
+    /// Whether TEXCOORD_0 was kept in [`Triangles::uvs0`] (the `uv` pass
+    /// reads it; where it is empty, every uv is 0).
+    pub keeps_texcoord0: bool,
 }
 
 /// Why [`Scene::try_new`] refused its parts.
@@ -55,6 +59,10 @@ pub enum SceneError {
     MaterialId { what: String, triangle: usize, id: u32, materials: usize },
     #[error("material {material} '{name}': texture {id} does not exist ({textures} textures)")]
     TextureId { material: usize, name: String, id: u32, textures: usize },
+    #[error(
+        "mesh {mesh}: triangle {triangle} has material {material} '{name}', which is MASK or BLEND; instanced meshes must be opaque (bake it into the world-space triangles)"
+    )]
+    InstancedNonOpaque { mesh: usize, triangle: usize, material: u32, name: String },
     #[error("instance {instance} draws mesh {mesh}, but there are {meshes} meshes")]
     MeshId { instance: usize, mesh: u32, meshes: usize },
     #[error("camera {camera} is to be rendered, but there are {cameras} cameras")]
@@ -77,13 +85,21 @@ pub struct SceneStats {
 impl Scene {
     /// Checks `parts` and makes the scene: every per-triangle array has one
     /// entry per triangle (optional ones may be empty), material, texture,
-    /// mesh and camera indices are in range, the cameras' transforms are
-    /// finite.
+    /// mesh and camera indices are in range, instanced meshes use only
+    /// opaque materials, the cameras' transforms are finite.
     pub fn try_new(parts: SceneParts) -> Result<Scene, SceneError> {
         let n_materials = parts.materials.len();
         parts.triangles.check("world-space triangles", n_materials)?;
         for (m, mesh) in parts.meshes.iter().enumerate() {
             mesh.check(&format!("mesh {m}"), n_materials)?;
+            // The renderer treats an instance hit as opaque (the any-hit
+            // filters run on world-space triangles only).
+            if let Some((triangle, &material)) =
+                mesh.material_ids.iter().enumerate().find(|(_, id)| parts.materials[**id as usize].is_non_opaque())
+            {
+                let name = parts.materials[material as usize].name.clone();
+                return Err(SceneError::InstancedNonOpaque { mesh: m, triangle, material, name });
+            }
         }
         for (material, m) in parts.materials.iter().enumerate() {
             for t in [&m.texture, &m.emissive_texture].into_iter().flatten() {
@@ -110,16 +126,62 @@ impl Scene {
                 return Err(SceneError::CameraNotFinite { camera, name: c.name.clone() });
             }
         }
-        let SceneParts { triangles, meshes, instances, materials, textures, lights, cameras, camera, warnings, stats } =
-            parts;
-        Ok(Scene { triangles, meshes, instances, materials, textures, lights, cameras, camera, warnings, stats })
+        let SceneParts {
+            triangles,
+            meshes,
+            instances,
+            materials,
+            textures,
+            lights,
+            cameras,
+            camera,
+            warnings,
+            stats,
+            keeps_texcoord0,
+        } = parts;
+        Ok(Scene {
+            triangles,
+            meshes,
+            instances,
+            materials,
+            textures,
+            lights,
+            cameras,
+            camera,
+            warnings,
+            stats,
+            keeps_texcoord0,
+        })
     }
 
     /// The parts back, to change and check again.
     pub fn into_parts(self) -> SceneParts {
-        let Scene { triangles, meshes, instances, materials, textures, lights, cameras, camera, warnings, stats } =
-            self;
-        SceneParts { triangles, meshes, instances, materials, textures, lights, cameras, camera, warnings, stats }
+        let Scene {
+            triangles,
+            meshes,
+            instances,
+            materials,
+            textures,
+            lights,
+            cameras,
+            camera,
+            warnings,
+            stats,
+            keeps_texcoord0,
+        } = self;
+        SceneParts {
+            triangles,
+            meshes,
+            instances,
+            materials,
+            textures,
+            lights,
+            cameras,
+            camera,
+            warnings,
+            stats,
+            keeps_texcoord0,
+        }
     }
 
     /// The world-space triangles (everything not instanced).
@@ -171,6 +233,12 @@ impl Scene {
     /// filtered (any-hit) queries.
     pub fn has_non_opaque(&self) -> bool {
         self.materials.iter().any(|m| m.is_non_opaque())
+    }
+
+    /// Whether TEXCOORD_0 was kept in the triangles' `uvs0` (see
+    /// [`crate::LoadOptions::texcoord0`]).
+    pub fn keeps_texcoord0(&self) -> bool {
+        self.keeps_texcoord0
     }
 
     /// Whether any material is BLEND.

@@ -32,6 +32,11 @@ pub struct Triangles {
     /// Texture coordinates the emissive texture reads; same rules as
     /// `base_uvs`.
     pub emissive_uvs: Vec<[Vec2; 3]>,
+    /// TEXCOORD_0, three per triangle, kept only when loading asked for it
+    /// ([`crate::LoadOptions::texcoord0`], for the `uv` pass). Empty when
+    /// no primitive here has TEXCOORD_0 or it was not asked for; otherwise
+    /// one entry per triangle (zeros where the primitive lacks it).
+    pub uvs0: Vec<[Vec2; 3]>,
     /// COLOR_0 as linear RGB, three per triangle. Empty when no primitive
     /// here has COLOR_0; otherwise one entry per triangle (white where the
     /// primitive has none).
@@ -68,7 +73,7 @@ impl Triangles {
     pub fn memory_bytes(&self) -> usize {
         self.positions.len() * size_of::<[Vec3; 3]>()
             + self.normals.len() * size_of::<[Vec3; 3]>()
-            + (self.base_uvs.len() + self.emissive_uvs.len()) * size_of::<[Vec2; 3]>()
+            + (self.base_uvs.len() + self.emissive_uvs.len() + self.uvs0.len()) * size_of::<[Vec2; 3]>()
             + self.colors.len() * size_of::<[Vec3; 3]>()
             + self.color_alphas.len() * size_of::<[f32; 3]>()
             + self.material_ids.len() * size_of::<u32>()
@@ -84,6 +89,7 @@ impl Triangles {
         let optional = [
             ("base_uvs", self.base_uvs.len()),
             ("emissive_uvs", self.emissive_uvs.len()),
+            ("uvs0", self.uvs0.len()),
             ("colors", self.colors.len()),
             ("color_alphas", self.color_alphas.len()),
         ];

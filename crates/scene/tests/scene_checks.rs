@@ -67,6 +67,23 @@ fn a_texture_id_out_of_range_is_refused() {
 }
 
 #[test]
+fn an_instanced_mesh_with_a_blend_material_is_refused() {
+    let mut p = parts();
+    let mut blend = Material::gltf_default();
+    blend.name = "glass".into();
+    blend.alpha_mode = strahl_scene::AlphaMode::Blend;
+    p.materials.push(blend);
+    p.meshes[0].material_ids[0] = 1;
+    let e = Scene::try_new(p.clone()).unwrap_err();
+    assert!(matches!(e, SceneError::InstancedNonOpaque { mesh: 0, triangle: 0, material: 1, .. }), "{e}");
+    assert!(e.to_string().contains("'glass'"), "{e}");
+    // The same material on a world-space triangle is fine.
+    p.meshes[0].material_ids[0] = 0;
+    p.triangles.material_ids[0] = 1;
+    assert!(Scene::try_new(p).is_ok());
+}
+
+#[test]
 fn an_instance_of_a_missing_mesh_is_refused() {
     let mut p = parts();
     p.instances.push(Instance::new(5, Mat4::IDENTITY));

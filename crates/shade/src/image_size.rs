@@ -14,6 +14,10 @@ pub const MAX_SIDE: u32 = 65_535;
 /// the largest encoding buffer (EXR float RGBA).
 pub const BYTES_PER_PIXEL: u64 = 16 + 16;
 
+/// Bytes per pixel for each pass channel: the interleaved film, its layer
+/// image, and one plane while the EXR is written.
+pub const BYTES_PER_PASS_CHANNEL: u64 = 4 + 4 + 4;
+
 /// The image size from the requested sides and the camera: with only a
 /// width and a camera aspectRatio, H = round(W / aspectRatio) (and
 /// W = round(H · aspect) with only a height); otherwise 800 wide and a 4:3
@@ -36,10 +40,19 @@ pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> R
 }
 
 /// Refuses (a one-line message) an image whose buffers ([`BYTES_PER_PIXEL`]
-/// each pixel) plus each of `threads` rendering threads' scratch
+/// each pixel, and [`BYTES_PER_PASS_CHANNEL`] for each of `pass_channels`
+/// pass channels) plus each of `threads` rendering threads' scratch
 /// ([`crate::scratch_bytes_per_thread`]) would not fit in `max_memory` bytes.
-pub fn check_framebuffer(width: u32, height: u32, threads: usize, max_memory: u64) -> Result<(), String> {
-    let need = width as u64 * height as u64 * BYTES_PER_PIXEL + threads as u64 * crate::scratch_bytes_per_thread();
+pub fn check_framebuffer(
+    width: u32,
+    height: u32,
+    pass_channels: usize,
+    threads: usize,
+    max_memory: u64,
+) -> Result<(), String> {
+    let per_pixel = BYTES_PER_PIXEL + pass_channels as u64 * BYTES_PER_PASS_CHANNEL;
+    let need = (width as u64 * height as u64).saturating_mul(per_pixel)
+        + threads as u64 * crate::scratch_bytes_per_thread(pass_channels);
     if need > max_memory {
         return Err(format!(
             "a {width}×{height} image would need about {} of memory, more than the limit of {} (--max-memory)",
@@ -76,10 +89,14 @@ mod tests {
     #[test]
     fn framebuffer_limit() {
         let film = 100 * 100 * BYTES_PER_PIXEL;
-        let per_thread = crate::scratch_bytes_per_thread();
+        let per_thread = crate::scratch_bytes_per_thread(0);
         assert!(per_thread > 0 && per_thread < 1 << 20, "{per_thread}");
-        assert!(check_framebuffer(100, 100, 4, film + 4 * per_thread).is_ok());
-        let e = check_framebuffer(100, 100, 4, film + 4 * per_thread - 1).unwrap_err();
+        assert!(check_framebuffer(100, 100, 0, 4, film + 4 * per_thread).is_ok());
+        let e = check_framebuffer(100, 100, 0, 4, film + 4 * per_thread - 1).unwrap_err();
         assert!(e.contains("100×100") && e.contains("--max-memory"), "{e}");
+        // Passes count: 15 channels do not fit where the beauty alone does.
+        assert!(check_framebuffer(100, 100, 15, 4, film + 4 * per_thread).is_err());
+        let with_passes = 100 * 100 * (BYTES_PER_PIXEL + 15 * BYTES_PER_PASS_CHANNEL);
+        assert!(check_framebuffer(100, 100, 15, 4, with_passes + 4 * crate::scratch_bytes_per_thread(15)).is_ok());
     }
 }

@@ -39,19 +39,12 @@ pub fn attenuation(light: &Lightsource, d: f32) -> f32 {
     1.0 / (c0 + c1 * d + c2 * d * d)
 }
 
-/// The KHR spot falloff t², with cos θ between the spot axis and the
-/// direction from the light to the point; inner = outer is a hard edge.
+/// The KHR spot falloff t² ([`LightKind::spot_falloff`]) at the point in
+/// unit direction `light_to_point` from a spot with unit `axis`.
+#[must_use]
 pub fn spot_falloff(axis: Vec3, light_to_point: Vec3, inner_cone: f32, outer_cone: f32) -> f32 {
-    let cos_theta = axis.dot(light_to_point);
-    let (cos_inner, cos_outer) = (inner_cone.cos(), outer_cone.cos());
-    let t = if cos_inner > cos_outer {
-        ((cos_theta - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0)
-    } else if cos_theta >= cos_outer {
-        1.0
-    } else {
-        0.0
-    };
-    t * t
+    LightKind::Spot { position: Vec3::ZERO, direction: axis, inner_cone, outer_cone }
+        .spot_falloff(axis.dot(light_to_point))
 }
 
 /// KHR_lights_punctual's recommended window clamp(1 − (d/range)⁴, 0, 1)².
@@ -77,17 +70,28 @@ pub fn light_factor(light: &Lightsource, sample: &LightSample) -> f32 {
 /// steps 5–6): I_d·O_d·(n·l) + I_s·O_s·max(0, r·a)^s with r = 2(n·l)n − l.
 /// The specular term is 0 wherever r·a ≤ 0, also for s = 0. `n`, `l`, `a`
 /// are unit vectors, n·l > 0.
+#[must_use]
 pub fn phong_terms(n: Vec3, l: Vec3, a: Vec3, light: &Lightsource, phong: &Phong) -> Vec3 {
+    match phong_parts(n, l, a, light, phong) {
+        (diffuse, None) => diffuse, // a matte surface or light
+        (diffuse, Some(specular)) => diffuse + specular,
+    }
+}
+
+/// [`phong_terms`]' two parts apart: the diffuse term, and the specular
+/// term (`None` where I_s·O_s is 0, so that no power is taken).
+#[must_use]
+pub fn phong_parts(n: Vec3, l: Vec3, a: Vec3, light: &Lightsource, phong: &Phong) -> (Vec3, Option<Vec3>) {
     let n_dot_l = n.dot(l);
     let diffuse = light.diffuse * phong.diffuse * n_dot_l;
     let specular = light.specular * phong.specular;
     if specular == Vec3::ZERO {
-        return diffuse; // a matte surface or light: no powf
+        return (diffuse, None);
     }
     let r = 2.0 * n_dot_l * n - l;
     let r_dot_a = r.dot(a);
     let highlight = if r_dot_a > 0.0 { r_dot_a.powf(phong.shininess) } else { 0.0 };
-    diffuse + specular * highlight
+    (diffuse, Some(specular * highlight))
 }
 
 #[cfg(test)]

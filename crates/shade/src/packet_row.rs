@@ -9,20 +9,11 @@
 //! (ambient, then the lights in scene order, then texture and emission).
 use glam::Vec3;
 use strahl_accel::{Hit, Ray};
-use strahl_scene::Scene;
 
-use crate::render::{CHUNK_RAYS, PixelSum, Renderer, Surface};
-
-/// Whether the packet renderer serves `scene`: it uses only the plain
-/// closest-hit and shadow queries of one BVH over opaque triangles, and
-/// Phong-lit materials (MASK/BLEND and unlit materials take the plain row
-/// renderer).
-pub(crate) fn suits(scene: &Scene) -> bool {
-    !scene.has_non_opaque() && !scene.materials().iter().any(|m| m.model == strahl_scene::MaterialModel::Unlit)
-}
+use crate::render::{CHUNK_RAYS, LightTerm, PixelSum, Renderer, RowOut, Surface, add_scaled, average_into, modulate};
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows
-/// past [`CHUNK_RAYS`] entries.
+/// past [`CHUNK_RAYS`] entries (times the pass channels, for the passes).
 #[derive(Default)]
 pub(crate) struct PacketScratch {
     rays: Vec<Ray>,
@@ -30,31 +21,41 @@ pub(crate) struct PacketScratch {
     /// Per hit, in ray order: the surface and its color so far.
     surfaces: Vec<Surface>,
     colors: Vec<Vec3>,
-    /// One light's shadow rays: ray, limit, contribution, surface index.
+    /// One light's shadow rays: ray, limit, term, surface index.
     shadow: Vec<Ray>,
     t_max: Vec<f32>,
     blocked: Vec<bool>,
-    terms: Vec<(Vec3, u32)>,
+    terms: Vec<(LightTerm, u32)>,
+    /// Per hit, its pass vector; and one pixel's running sum.
+    passes: Vec<f32>,
+    pixel_passes: Vec<f32>,
 }
 
 impl PacketScratch {
-    /// Bytes held at the bound.
-    pub(crate) const BYTES: u64 = (CHUNK_RAYS
-        * (size_of::<Ray>()
-            + size_of::<Option<Hit>>()
-            + size_of::<Surface>()
-            + size_of::<Vec3>()
-            + size_of::<Ray>()
-            + size_of::<f32>()
-            + size_of::<bool>()
-            + size_of::<(Vec3, u32)>())) as u64;
+    /// Bytes held at the bound, with `pass_channels` pass channels.
+    pub(crate) fn bytes(pass_channels: usize) -> u64 {
+        (CHUNK_RAYS
+            * (size_of::<Ray>()
+                + size_of::<Option<Hit>>()
+                + size_of::<Surface>()
+                + size_of::<Vec3>()
+                + size_of::<Ray>()
+                + size_of::<f32>()
+                + size_of::<bool>()
+                + size_of::<(LightTerm, u32)>()
+                + pass_channels * size_of::<f32>())
+            + pass_channels * size_of::<f32>()) as u64
+    }
 }
 
 impl Renderer<'_> {
     /// `Renderer::row` with packets: the same pixels, bit for bit.
-    pub(crate) fn row_packets(&self, j: u32, row: &mut [[f32; 4]], sc: &mut PacketScratch, shadow_rays: &mut u64) {
+    pub(crate) fn row_packets(&self, j: u32, out: &mut RowOut, sc: &mut PacketScratch, shadow_rays: &mut u64) {
         let spp = self.spp();
-        let total = row.len() * spp;
+        let c = self.layout.channel_count();
+        sc.pixel_passes.clear();
+        sc.pixel_passes.resize(c, 0.0);
+        let total = out.pixels.len() * spp;
         let mut pixel = PixelSum::default();
         for start in (0..total).step_by(CHUNK_RAYS) {
             let end = (start + CHUNK_RAYS).min(total);
@@ -64,14 +65,21 @@ impl Renderer<'_> {
 
             sc.surfaces.clear();
             sc.colors.clear();
+            sc.passes.clear();
             for (ray, hit) in sc.rays.iter().zip(&sc.hits) {
                 if let Some(hit) = hit {
                     let s = self.surface(ray, None, hit);
-                    sc.colors.push(self.ambient(&s));
+                    let ambient = self.ambient(&s);
+                    if c > 0 {
+                        let at = sc.passes.len();
+                        sc.passes.resize(at + c, 0.0);
+                        self.begin_passes(&s, ray.origin, &mut sc.passes[at..]).ambient(ambient);
+                    }
+                    sc.colors.push(ambient);
                     sc.surfaces.push(s);
                 }
             }
-            for light in self.scene.lights() {
+            for (index, light) in self.scene.lights().iter().enumerate() {
                 sc.shadow.clear();
                 sc.t_max.clear();
                 sc.terms.clear();
@@ -79,15 +87,21 @@ impl Renderer<'_> {
                     if let Some(term) = self.light_term(s, light) {
                         sc.shadow.push(term.shadow_ray);
                         sc.t_max.push(term.t_max);
-                        sc.terms.push((term.color, i as u32));
+                        sc.terms.push((term, i as u32));
                     }
                 }
                 *shadow_rays += sc.shadow.len() as u64;
                 sc.blocked.resize(sc.shadow.len(), false);
                 self.bvh.world().occluded_coherent(&sc.shadow, &sc.t_max, &mut sc.blocked);
-                for (&(color, i), &blocked) in sc.terms.iter().zip(&sc.blocked) {
+                for (&(term, i), &blocked) in sc.terms.iter().zip(&sc.blocked) {
+                    let i = i as usize;
                     if !blocked {
-                        sc.colors[i as usize] += color;
+                        sc.colors[i] += term.color;
+                    }
+                    if c > 0 {
+                        let s = &sc.surfaces[i];
+                        let mut passes = self.hit_passes(&mut sc.passes[i * c..(i + 1) * c]);
+                        self.light_passes(&mut passes, index, s, light, &term, if blocked { 0.0 } else { 1.0 });
                     }
                 }
             }
@@ -96,14 +110,22 @@ impl Renderer<'_> {
             for (k, hit) in (start..end).zip(&sc.hits) {
                 if hit.is_some() {
                     let s = &sc.surfaces[next];
-                    pixel.add(self.finish(s, sc.colors[next]), true);
+                    let (texture, emission) = self.texture_and_emission(s);
+                    pixel.add(modulate(sc.colors[next], texture, emission), true);
+                    if c > 0 {
+                        let values = &mut sc.passes[next * c..(next + 1) * c];
+                        self.hit_passes(values).finish(texture, emission);
+                        add_scaled(&mut sc.pixel_passes, 1.0, values);
+                    }
                     next += 1;
                 } else {
                     pixel.add(self.settings.background, false);
                 }
                 if k % spp == spp - 1 {
-                    row[k / spp] = pixel.average(spp);
+                    let i = k / spp;
+                    out.pixels[i] = pixel.average(spp);
                     pixel = PixelSum::default();
+                    average_into(&mut out.passes[i * c..(i + 1) * c], &mut sc.pixel_passes, spp);
                 }
             }
         }

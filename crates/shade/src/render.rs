@@ -8,20 +8,20 @@
 //! `packet_row.rs` for the scenes [`RowPath::choose`] gives it. Scenes
 //! with MASK or BLEND materials trace each camera sample through its
 //! layers and each shadow ray through what it crosses (contract, Alpha).
-use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use strahl_accel::{Hit, Placement, Ray, SceneBvh, SceneHit, offset_ray_origin};
+use strahl_accel::{Hit, Ray, SceneBvh, SceneHit, offset_ray_origin};
 use strahl_scene::{AlphaMode, Instance, Lightsource, MaterialModel, Phong, Scene, Triangles};
 
 use crate::alpha::{self, MAX_LAYERS};
-use crate::lighting::{LightSample, light_factor, phong_terms};
+use crate::lighting::{LightSample, light_factor, phong_parts, phong_terms};
 use crate::packet_row::PacketScratch;
+use crate::passes::{HitPasses, PassLayout, split_layers};
 use crate::sampling::PixelSampler;
 use crate::texture_sample::TexelDecode;
-use crate::{CameraRays, Film, RenderSettings, TextureDecode};
+use crate::{CameraRays, Film, Prepared, RenderRequest, RenderSettings, RowPath, TextureDecode};
 
 /// Camera rays traced per batch: bounds the per-thread scratch.
 pub(crate) const CHUNK_RAYS: usize = 256;
@@ -33,137 +33,90 @@ pub struct RayCounts {
     pub shadow: u64,
 }
 
-/// Which row renderer runs. Both give the same bits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum RowPath {
-    /// One ray at a time (camera rays in interleaved pairs): any scene.
-    Single,
-    /// Camera and shadow rays in packets of 8 (`packet_row.rs`).
-    Packets,
+/// A finished render: the film (the request's rows) and the rays traced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rendered {
+    pub film: Film,
+    pub rays: RayCounts,
 }
 
-impl RowPath {
-    /// Packets for the scenes they serve: opaque, lit, single-level
-    /// geometry (no instances) with the plain closest-hit and shadow
-    /// queries; a scene needing any-hit filters or instances takes `Single`.
-    pub fn choose(scene: &Scene) -> RowPath {
-        if crate::packet_row::suits(scene) && scene.instances().is_empty() { RowPath::Packets } else { RowPath::Single }
+/// The render stopped because its cancel flag was set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cancelled;
+
+impl std::fmt::Display for Cancelled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the render was cancelled")
     }
 }
+
+impl std::error::Error for Cancelled {}
 
 /// Bytes of scratch each rendering thread holds (both row renderers'
-/// buffers at their bound), for the memory limit.
-pub fn scratch_bytes_per_thread() -> u64 {
-    (CHUNK_RAYS * (size_of::<Ray>() + size_of::<Option<Hit>>())) as u64 + PacketScratch::BYTES
+/// buffers at their bound) for a render with `pass_channels` pass
+/// channels, for the memory limit.
+#[must_use]
+pub fn scratch_bytes_per_thread(pass_channels: usize) -> u64 {
+    let single = CHUNK_RAYS * (size_of::<Ray>() + size_of::<Option<Hit>>()) + 2 * pass_channels * size_of::<f32>();
+    single as u64 + PacketScratch::bytes(pass_channels)
 }
 
-/// Renders `scene` through its active camera. `progress(rows_done, rows)`
-/// is called from worker threads as rows finish. The film is the same bits
-/// whatever rayon pool it runs in.
+/// Renders `request`'s rows of `prepared` through its active camera: a
+/// film whose pixels are, bit for bit, those rows of the whole image,
+/// whatever rayon pool it runs in and however many threads it has.
+/// `progress(rows_done, rows)` is called from worker threads as rows
+/// finish. When `cancel` becomes true (from any thread), rows not yet
+/// started are skipped and `Err(Cancelled)` comes back within about one
+/// row's time per worker.
 pub fn render(
-    scene: &Scene,
-    bvh: &SceneBvh,
-    settings: &RenderSettings,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> (Film, RayCounts) {
-    render_with(scene, bvh, settings, RowPath::choose(scene), progress)
-}
-
-/// [`render`] with the row renderer given (tests and benchmarks compare
-/// the two).
-pub fn render_with(
-    scene: &Scene,
-    bvh: &SceneBvh,
-    settings: &RenderSettings,
-    path: RowPath,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> (Film, RayCounts) {
-    match render_band(scene, bvh, settings, path, 0..settings.height, progress, &AtomicBool::new(false)) {
-        Some(done) => done,
-        None => unreachable!("nobody else holds the cancel flag"),
-    }
-}
-
-/// [`render`], but only image rows `rows` (a tile band, contract Tiles):
-/// a film `rows.len()` high whose pixels are bit for bit those rows of the
-/// whole render. `rows` must lie within `0..settings.height`.
-pub fn render_rows(
-    scene: &Scene,
-    bvh: &SceneBvh,
-    settings: &RenderSettings,
-    rows: Range<u32>,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> (Film, RayCounts) {
-    match render_band(scene, bvh, settings, RowPath::choose(scene), rows, progress, &AtomicBool::new(false)) {
-        Some(done) => done,
-        None => unreachable!("nobody else holds the cancel flag"),
-    }
-}
-
-/// [`render`] that gives up when `cancel` becomes true (set from any
-/// thread): rows not yet started are skipped, and `None` comes back
-/// within about one row's time per worker.
-pub fn render_cancellable(
-    scene: &Scene,
-    bvh: &SceneBvh,
-    settings: &RenderSettings,
+    prepared: &Prepared,
+    request: &RenderRequest,
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: &AtomicBool,
-) -> Option<(Film, RayCounts)> {
-    render_band(scene, bvh, settings, RowPath::choose(scene), 0..settings.height, progress, cancel)
-}
-
-fn render_band(
-    scene: &Scene,
-    bvh: &SceneBvh,
-    settings: &RenderSettings,
-    path: RowPath,
-    rows: Range<u32>,
-    progress: &(dyn Fn(usize, usize) + Sync),
-    cancel: &AtomicBool,
-) -> Option<(Film, RayCounts)> {
-    debug_assert!(rows.start <= rows.end && rows.end <= settings.height, "rows {rows:?} of {}", settings.height);
-    // Packets trace the world level only: a BVH with instances takes the
-    // single-ray path whatever was asked.
-    let path = if bvh.has_instances() { RowPath::Single } else { path };
-    let renderer = Renderer::new(scene, bvh, settings);
+) -> Result<Rendered, Cancelled> {
+    let settings = request.settings();
+    let rows = request.rows();
+    let layout = request.pass_layout();
+    let renderer = Renderer::new(prepared.scene(), prepared.bvh(), settings, layout);
     let (w, h) = (settings.width as usize, rows.len());
     let mut pixels = vec![[0.0f32; 4]; w * h];
+    // Each row's pass values, interleaved per pixel; without passes, one
+    // unused float per row, so that rows still pair up with a chunk.
+    let stride = (w * layout.channel_count()).max(1);
+    let mut pass_values = vec![0.0f32; h * stride];
     let rows_done = AtomicUsize::new(0);
     let shadow_rays = AtomicU64::new(0);
-    pixels.par_chunks_mut(w).enumerate().for_each_init(Scratch::default, |scratch, (k, row)| {
-        if cancel.load(Ordering::Relaxed) {
-            return;
-        }
-        let mut shadow = 0;
-        let j = rows.start + k as u32;
-        match path {
-            RowPath::Single => renderer.row(j, row, &mut scratch.single, &mut shadow),
-            RowPath::Packets => renderer.row_packets(j, row, &mut scratch.packets, &mut shadow),
-        }
-        shadow_rays.fetch_add(shadow, Ordering::Relaxed);
-        progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
-    });
+    let path = prepared.row_path();
+    pixels.par_chunks_mut(w).zip(pass_values.par_chunks_mut(stride)).enumerate().for_each_init(
+        Scratch::default,
+        |scratch, (k, (row, row_passes))| {
+            if cancel.load(Ordering::Relaxed) {
+                return;
+            }
+            let mut shadow = 0;
+            let j = rows.start + k as u32;
+            let mut out = RowOut { pixels: row, passes: row_passes };
+            match path {
+                RowPath::Single => renderer.row(j, &mut out, &mut scratch.single, &mut shadow),
+                RowPath::Packets => renderer.row_packets(j, &mut out, &mut scratch.packets, &mut shadow),
+            }
+            shadow_rays.fetch_add(shadow, Ordering::Relaxed);
+            progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
+        },
+    );
     if cancel.load(Ordering::Relaxed) {
-        return None;
+        return Err(Cancelled);
     }
-    let counts = RayCounts { camera: (w * h) as u64 * settings.spp as u64, shadow: shadow_rays.into_inner() };
-    Some((Film { width: settings.width, height: h as u32, pixels }, counts))
+    let rays = RayCounts { camera: (w * h) as u64 * settings.spp as u64, shadow: shadow_rays.into_inner() };
+    let passes = if layout.is_empty() { Vec::new() } else { split_layers(layout, w * h, &pass_values) };
+    Ok(Rendered { film: Film { width: settings.width, height: h as u32, pixels, passes }, rays })
 }
 
-/// The acceleration structure for `scene`: its world-space triangles
-/// (those of MASK and BLEND materials flagged, so that the filtered queries
-/// ask about their α), one bottom-level BVH per instanced mesh, its
-/// instances. Parallel.
-pub fn build_accel(scene: &Scene) -> SceneBvh {
-    let meshes: Vec<&[[Vec3; 3]]> = scene.meshes().iter().map(|m| m.positions.as_slice()).collect();
-    SceneBvh::build_flagged(scene.positions(), &scene.non_opaque_triangles(), &meshes, &placements(scene))
-}
-
-/// The scene's instances as the BVH takes them (for
-/// [`SceneBvh::place_instances`] when only instances moved).
-pub fn placements(scene: &Scene) -> Vec<Placement> {
-    scene.instances().iter().map(|i| Placement { mesh: i.mesh(), object_to_world: *i.object_to_world() }).collect()
+/// One row's outputs: a pixel per entry, and the pixels' pass vectors
+/// (one after the other; unused without passes).
+pub(crate) struct RowOut<'a> {
+    pub pixels: &'a mut [[f32; 4]],
+    pub passes: &'a mut [f32],
 }
 
 /// A thread's reusable buffers (the row renderer not in use leaves its
@@ -174,7 +127,7 @@ struct Scratch {
     packets: PacketScratch,
 }
 
-/// A chunk's camera rays and their hits.
+/// A chunk's camera rays and their hits, and one pixel's pass sums.
 #[derive(Default)]
 struct RowScratch {
     rays: Vec<Ray>,
@@ -182,6 +135,11 @@ struct RowScratch {
     hits: Vec<Option<Hit>>,
     /// Hits through both levels.
     scene_hits: Vec<Option<SceneHit>>,
+    /// One hit's pass vector, and the running sum of a pixel's (or, with
+    /// alpha, of one sample's layers).
+    hit_passes: Vec<f32>,
+    pixel_passes: Vec<f32>,
+    sample_passes: Vec<f32>,
 }
 
 /// A hit's point and normals in world space.
@@ -200,6 +158,8 @@ pub(crate) struct Renderer<'a> {
     pub(crate) scene: &'a Scene,
     pub(crate) bvh: &'a SceneBvh,
     pub(crate) settings: &'a RenderSettings,
+    /// The passes to fill (empty: the beauty only).
+    pub(crate) layout: &'a PassLayout,
     camera: CameraRays,
     sampler: PixelSampler,
     base_decode: TexelDecode,
@@ -236,7 +196,11 @@ pub(crate) struct Surface {
 pub(crate) struct LightTerm {
     pub shadow_ray: Ray,
     pub t_max: f32,
+    /// f_att · (diffuse + specular), as the beauty adds it.
     pub color: Vec3,
+    /// The unit direction to the light and f_att (for the passes).
+    pub l: Vec3,
+    pub f: f32,
 }
 
 /// The running sum of a pixel's samples.
@@ -260,12 +224,13 @@ impl PixelSum {
 }
 
 impl<'a> Renderer<'a> {
-    pub fn new(scene: &'a Scene, bvh: &'a SceneBvh, settings: &'a RenderSettings) -> Self {
+    pub fn new(scene: &'a Scene, bvh: &'a SceneBvh, settings: &'a RenderSettings, layout: &'a PassLayout) -> Self {
         let ambient_intensity = scene.lights().iter().map(|l| l.ambient).sum::<Vec3>() + settings.ambient;
         Renderer {
             scene,
             bvh,
             settings,
+            layout,
             camera: CameraRays::new(scene.active_camera(), settings.width, settings.height),
             sampler: PixelSampler::new(settings.spp),
             base_decode: TexelDecode::new(settings.texture_decode),
@@ -293,17 +258,21 @@ impl<'a> Renderer<'a> {
         }
     }
 
-    /// Row `j` into `row` (one pixel per entry): linear RGB and coverage,
-    /// averaged over each pixel's samples; adds the shadow rays it traced
-    /// to `shadow_rays`. Camera rays are traced a chunk at a time, as a
-    /// batch (the BVH interleaves them in pairs), then shaded sample by
-    /// sample in order.
-    fn row(&self, j: u32, row: &mut [[f32; 4]], scratch: &mut RowScratch, shadow_rays: &mut u64) {
+    /// Row `j` into `out` (one pixel per entry): linear RGB and coverage,
+    /// and the passes, averaged over each pixel's samples; adds the shadow
+    /// rays it traced to `shadow_rays`. Camera rays are traced a chunk at a
+    /// time, as a batch (the BVH interleaves them in pairs), then shaded
+    /// sample by sample in order.
+    fn row(&self, j: u32, out: &mut RowOut, scratch: &mut RowScratch, shadow_rays: &mut u64) {
+        let c = self.layout.channel_count();
+        scratch.hit_passes.resize(c, 0.0);
+        scratch.pixel_passes.clear();
+        scratch.pixel_passes.resize(c, 0.0);
         if self.non_opaque {
-            return self.row_with_alpha(j, row, shadow_rays);
+            return self.row_with_alpha(j, out, scratch, shadow_rays);
         }
         let spp = self.spp();
-        let total = row.len() * spp;
+        let total = out.pixels.len() * spp;
         let mut pixel = PixelSum::default();
         for start in (0..total).step_by(CHUNK_RAYS) {
             let end = (start + CHUNK_RAYS).min(total);
@@ -324,12 +293,18 @@ impl<'a> Renderer<'a> {
                     scratch.hits[k - start].map(|h| (None, h))
                 };
                 match hit {
-                    Some((instance, hit)) => pixel.add(self.shade(ray, instance, &hit, shadow_rays), true),
+                    Some((instance, hit)) => {
+                        let passes = (c > 0).then_some(&mut scratch.hit_passes[..]);
+                        pixel.add(self.shade(ray, ray.origin, instance, &hit, shadow_rays, passes), true);
+                        add_scaled(&mut scratch.pixel_passes, 1.0, &scratch.hit_passes);
+                    }
                     None => pixel.add(self.settings.background, false),
                 }
                 if k % spp == spp - 1 {
-                    row[k / spp] = pixel.average(spp);
+                    let i = k / spp;
+                    out.pixels[i] = pixel.average(spp);
                     pixel = PixelSum::default();
+                    average_into(&mut out.passes[i * c..(i + 1) * c], &mut scratch.pixel_passes, spp);
                 }
             }
         }
@@ -337,18 +312,21 @@ impl<'a> Renderer<'a> {
 
     /// [`Renderer::row`] for scenes with MASK or BLEND materials: each
     /// sample traced on its own through its layers.
-    fn row_with_alpha(&self, j: u32, row: &mut [[f32; 4]], shadow_rays: &mut u64) {
+    fn row_with_alpha(&self, j: u32, out: &mut RowOut, scratch: &mut RowScratch, shadow_rays: &mut u64) {
         let spp = self.spp();
-        for (i, px) in row.iter_mut().enumerate() {
+        let c = self.layout.channel_count();
+        for (i, px) in out.pixels.iter_mut().enumerate() {
             let (mut sum, mut coverage) = (Vec3::ZERO, 0.0f32);
             for s in 0..spp as u32 {
                 let (u, v) = self.sampler.offset(i as u32, j, s);
-                let (c, a) = self.trace_layers(&self.camera.ray(i as u32, j, u, v), shadow_rays);
-                sum += c;
+                let (color, a) = self.trace_layers(&self.camera.ray(i as u32, j, u, v), shadow_rays, scratch);
+                sum += color;
                 coverage += a;
+                add_scaled(&mut scratch.pixel_passes, 1.0, &scratch.sample_passes);
             }
-            let c = sum / spp as f32;
-            *px = [c.x, c.y, c.z, coverage / spp as f32];
+            let color = sum / spp as f32;
+            *px = [color.x, color.y, color.z, coverage / spp as f32];
+            average_into(&mut out.passes[i * c..(i + 1) * c], &mut scratch.pixel_passes, spp);
         }
     }
 
@@ -358,8 +336,13 @@ impl<'a> Renderer<'a> {
     /// found from a new origin just past the last one's plane, so a layer
     /// is never composited twice (not even where two of its triangles
     /// share the edge the ray meets).
-    pub fn trace_layers(&self, ray: &Ray, shadow_rays: &mut u64) -> (Vec3, f32) {
+    /// The sample's passes are left in `scratch.sample_passes`, each
+    /// layer's weighted as its color is.
+    fn trace_layers(&self, ray: &Ray, shadow_rays: &mut u64, scratch: &mut RowScratch) -> (Vec3, f32) {
         let scene = self.scene;
+        let passes = self.layout.channel_count() > 0;
+        scratch.sample_passes.clear();
+        scratch.sample_passes.resize(self.layout.channel_count(), 0.0);
         let (mut color, mut transmit) = (Vec3::ZERO, 1.0f32);
         let mut segment = *ray;
         for layer in 0..MAX_LAYERS {
@@ -368,13 +351,16 @@ impl<'a> Renderer<'a> {
             else {
                 return (color + transmit * self.settings.background, 1.0 - transmit);
             };
-            let shaded = self.shade(&segment, instance, &hit, shadow_rays);
+            let hit_passes = passes.then_some(&mut scratch.hit_passes[..]);
+            let shaded = self.shade(&segment, ray.origin, instance, &hit, shadow_rays, hit_passes);
             // Instanced meshes are opaque (the loader bakes MASK/BLEND ones).
             if instance.is_some() || !alpha::is_blend(scene, hit.triangle) || layer + 1 == MAX_LAYERS {
+                add_scaled(&mut scratch.sample_passes, transmit, &scratch.hit_passes);
                 return (color + transmit * shaded, 1.0);
             }
             let a = alpha::alpha_at(scene, &hit);
             color += transmit * a * shaded;
+            add_scaled(&mut scratch.sample_passes, transmit * a, &scratch.hit_passes);
             transmit *= 1.0 - a;
             let (p, geometric) = hit_point(scene, &hit);
             let away = if geometric.dot(segment.direction) >= 0.0 { geometric } else { -geometric };
@@ -383,27 +369,85 @@ impl<'a> Renderer<'a> {
         unreachable!("the last layer returns")
     }
 
-    fn shade(&self, ray: &Ray, instance: Option<u32>, hit: &Hit, shadow_rays: &mut u64) -> Vec3 {
+    /// Steps 1–8 for one hit: its color; where `passes` is given (a
+    /// vector of the layout's length), its pass values too. `eye` is the
+    /// camera ray's origin (the depth pass is measured from it).
+    fn shade(
+        &self,
+        ray: &Ray,
+        eye: Vec3,
+        instance: Option<u32>,
+        hit: &Hit,
+        shadow_rays: &mut u64,
+        passes: Option<&mut [f32]>,
+    ) -> Vec3 {
         let s = self.surface(ray, instance, hit);
+        let mut passes = passes.map(|values| self.begin_passes(&s, eye, values));
         if let Some(color) = self.unlit(&s) {
+            if let Some(p) = passes.as_mut() {
+                p.finish(None, color);
+            }
             return color;
         }
         let mut color = self.ambient(&s);
-        for light in self.scene.lights() {
+        if let Some(p) = passes.as_mut() {
+            p.ambient(color);
+        }
+        for (index, light) in self.scene.lights().iter().enumerate() {
             let Some(term) = self.light_term(&s, light) else { continue };
             *shadow_rays += 1;
-            if !self.non_opaque {
-                if !self.bvh.occluded(&term.shadow_ray, term.t_max) {
-                    color += term.color;
-                }
+            let transmit = if !self.non_opaque {
+                if self.bvh.occluded(&term.shadow_ray, term.t_max) { 0.0 } else { 1.0 }
             } else {
-                let transmit = self.transmittance(&term);
-                if transmit > 0.0 {
-                    color += transmit * term.color;
-                }
+                self.transmittance(&term)
+            };
+            if transmit > 0.0 {
+                color += if transmit == 1.0 { term.color } else { transmit * term.color };
+            }
+            if let Some(p) = passes.as_mut() {
+                self.light_passes(p, index, &s, light, &term, transmit);
             }
         }
-        self.finish(&s, color)
+        let (texture, emission) = self.texture_and_emission(&s);
+        if let Some(p) = passes.as_mut() {
+            p.finish(texture, emission);
+        }
+        modulate(color, texture, emission)
+    }
+
+    /// A view of a hit's pass vector (filled already, or to be).
+    pub(crate) fn hit_passes<'v>(&'v self, values: &'v mut [f32]) -> HitPasses<'v> {
+        HitPasses { layout: self.layout, values }
+    }
+
+    /// A hit's pass vector over `values`, its geometric passes written.
+    pub(crate) fn begin_passes<'v>(&'v self, s: &Surface, eye: Vec3, values: &'v mut [f32]) -> HitPasses<'v> {
+        let mut passes = HitPasses { layout: self.layout, values };
+        let (tris, _) = self.triangles_of(s.instance);
+        let uv = tris.uvs0.get(s.triangle as usize).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
+        passes.begin(s.n, (s.p - eye).length(), s.p, uv);
+        passes
+    }
+
+    /// One light's passes at a surface: the fraction `transmit` of its
+    /// diffuse and specular parts reaches the surface, the rest is shadowed.
+    pub(crate) fn light_passes(
+        &self,
+        passes: &mut HitPasses,
+        index: usize,
+        s: &Surface,
+        light: &Lightsource,
+        term: &LightTerm,
+        transmit: f32,
+    ) {
+        let (diffuse, specular) = phong_parts(s.n, term.l, s.a, light, &s.phong);
+        let (diffuse, specular) = (term.f * diffuse, term.f * specular.unwrap_or(Vec3::ZERO));
+        if transmit > 0.0 {
+            passes.lit(index, transmit * diffuse, transmit * specular);
+        }
+        if transmit < 1.0 {
+            passes.shadowed((1.0 - transmit) * (diffuse + specular));
+        }
     }
 
     /// KHR_materials_unlit: I = b · COLOR_0 · T, with no light, shadow,
@@ -566,26 +610,52 @@ impl<'a> Renderer<'a> {
             return None;
         }
         let (shadow_ray, t_max) = shadow_ray(s.p, s.geometric, &sample);
-        Some(LightTerm { shadow_ray, t_max, color: f * phong_terms(s.n, l, s.a, light, &s.phong) })
+        Some(LightTerm { shadow_ray, t_max, color: f * phong_terms(s.n, l, s.a, light, &s.phong), l, f })
     }
 
-    /// Steps 7–8: the texture modulates the whole color, then emission is
-    /// added, unmodulated and unshadowed.
-    pub fn finish(&self, s: &Surface, mut color: Vec3) -> Vec3 {
+    /// Steps 7–8's inputs: the texture color T where the material has a
+    /// base color texture, and the emission.
+    pub fn texture_and_emission(&self, s: &Surface) -> (Option<Vec3>, Vec3) {
         let scene = self.scene;
         let (tris, _) = self.triangles_of(s.instance);
         let t = s.triangle as usize;
         let material = &scene.materials()[tris.material_ids[t] as usize];
-        if let Some(tex) = &material.texture {
+        let texture = material.texture.as_ref().map(|tex| {
             let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
-            color *= self.base_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
-        }
+            self.base_decode.sample(&scene.textures()[tex.texture as usize], tex, uv)
+        });
         let mut emissive = material.emissive;
         if let Some(tex) = &material.emissive_texture {
             let uv = tris.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
             emissive *= self.emissive_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
         }
-        color + emissive
+        (texture, emissive)
+    }
+}
+
+/// Steps 7–8: the texture modulates the whole color, then emission is
+/// added, unmodulated and unshadowed.
+pub(crate) fn modulate(mut color: Vec3, texture: Option<Vec3>, emission: Vec3) -> Vec3 {
+    if let Some(t) = texture {
+        color *= t;
+    }
+    color + emission
+}
+
+/// `sum += k · v`, element by element.
+pub(crate) fn add_scaled(sum: &mut [f32], k: f32, v: &[f32]) {
+    for (s, x) in sum.iter_mut().zip(v) {
+        *s += k * x;
+    }
+}
+
+/// A pixel's pass values: the sums over its `spp` samples divided as the
+/// beauty's are; the sums are zeroed for the next pixel.
+pub(crate) fn average_into(out: &mut [f32], sums: &mut [f32], spp: usize) {
+    let n = spp as f32;
+    for (o, s) in out.iter_mut().zip(sums.iter_mut()) {
+        *o = *s / n;
+        *s = 0.0;
     }
 }
 

@@ -14,10 +14,7 @@ pub struct TexelDecode([f32; 256]);
 
 impl TexelDecode {
     pub fn new(decode: TextureDecode) -> Self {
-        match decode {
-            TextureDecode::Srgb => TexelDecode(strahl_image::srgb::decode_table_8bit()),
-            TextureDecode::Raw => TexelDecode(std::array::from_fn(|i| i as f32 / 255.0)),
-        }
+        TexelDecode(decode.table())
     }
 
     fn texel(&self, texture: &Texture, x: u32, y: u32) -> Vec3 {

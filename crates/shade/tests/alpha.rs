@@ -5,7 +5,9 @@ use strahl_scene::{
     AlphaMode, Camera, Filter, LightKind, Lightsource, Material, Projection, Sampler, Scene, SceneParts, Texture,
     TextureRef, Wrap,
 };
-use strahl_shade::{CameraRays, RenderSettings, build_accel, render};
+mod common;
+use common::render_film;
+use strahl_shade::{CameraRays, RenderSettings};
 
 const EYE: Vec3 = Vec3::new(0.0, 0.0, 5.0);
 
@@ -59,9 +61,8 @@ fn with_alpha(mut m: Material, mode: AlphaMode, alpha: f32) -> Material {
 
 fn render_image(s: &SceneParts, width: u32, height: u32, background: Vec3) -> Vec<[f32; 4]> {
     let s = &Scene::try_new(s.clone()).unwrap();
-    let bvh = build_accel(s);
     let settings = RenderSettings { width, height, background, ..RenderSettings::default() };
-    render(s, &bvh, &settings, &|_, _| {}).0.pixels
+    render_film(s, &settings).pixels
 }
 
 fn center(s: &SceneParts, background: Vec3) -> [f32; 4] {
@@ -240,14 +241,13 @@ fn unlit_is_base_color_times_texture_only() {
     s.materials[0].texture = Some(TextureRef { texture: 0, sampler: Sampler::default(), transform: Affine2::IDENTITY });
     s.triangles.colors = vec![[Vec3::new(1.0, 0.5, 1.0); 3]; 2];
     let s = Scene::try_new(s).unwrap();
-    let bvh = build_accel(&s);
     let settings = RenderSettings {
         width: 1,
         height: 1,
         texture_decode: strahl_shade::TextureDecode::Raw,
         ..RenderSettings::default()
     };
-    let px = render(&s, &bvh, &settings, &|_, _| {}).0.pixels[0];
+    let px = render_film(&s, &settings).pixels[0];
     close(px[0], 0.2 * 0.2);
     close(px[1], 0.4 * 0.5);
     close(px[2], 0.8);

@@ -10,7 +10,9 @@ use std::path::Path;
 use serde_json::{Value, json};
 use strahl_compare::{LinearImage, read_case_tolerances, refcase_verdict};
 use strahl_scene::{LoadOptions, Scene, load_bytes};
-use strahl_shade::{RenderSettings, build_accel, render};
+mod common;
+use common::render_film;
+use strahl_shade::RenderSettings;
 
 /// A glTF built in memory, written as a .glb.
 struct Glb {
@@ -177,7 +179,7 @@ fn scene_bytes() -> Vec<u8> {
 
 fn image(scene: &Scene, width: u32, height: u32) -> LinearImage {
     let settings = RenderSettings { width, height, spp: 1, ..RenderSettings::default() };
-    let (film, _) = render(scene, &build_accel(scene), &settings, &|_, _| {});
+    let film = render_film(scene, &settings);
     LinearImage {
         width: width as usize,
         height: height as usize,

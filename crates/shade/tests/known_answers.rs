@@ -2,84 +2,20 @@
 //! pixel each, with the value worked out from the contract's formula.
 use std::f32::consts::FRAC_1_SQRT_2;
 
-use glam::{Affine2, Affine3A, Vec2, Vec3};
-use strahl_scene::{
-    Camera, Filter, LightKind, Lightsource, Material, Projection, Sampler, Scene, SceneParts, Texture, TextureRef, Wrap,
-};
-use strahl_shade::{RenderSettings, TextureDecode, build_accel, render};
-
-/// A camera at `eye` looking down −Z.
-fn camera_at(eye: Vec3) -> Camera {
-    Camera {
-        name: "cam".into(),
-        world_from_camera: Affine3A::from_translation(eye),
-        projection: Projection::Perspective { yfov: 0.5, aspect_ratio: None },
-        automatic: false,
-    }
-}
-
-/// A camera transform at `eye` whose −Z looks at `target`, +Y up.
-fn look_from(eye: Vec3, target: Vec3) -> Affine3A {
-    let z = (eye - target).normalize();
-    let x = Vec3::Y.cross(z).normalize();
-    let y = z.cross(x);
-    Affine3A::from_cols(x.into(), y.into(), z.into(), eye.into())
-}
-
-/// A 2 × 2 quad in the plane z = `z`, facing +Z (or −Z when `flipped`),
-/// with uvs (0,0) top-left to (1,1) bottom-right.
-fn quad(scene: &mut SceneParts, z: f32, half: f32, flipped: bool, material: u32) {
-    let p = |x: f32, y: f32| Vec3::new(x * half, y * half, z);
-    let uv = |x: f32, y: f32| Vec2::new((x + 1.0) / 2.0, (1.0 - y) / 2.0);
-    let corners = [[(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0)], [(-1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]];
-    let normal = if flipped { Vec3::NEG_Z } else { Vec3::Z };
-    for mut tri in corners {
-        if flipped {
-            tri.swap(1, 2);
-        }
-        scene.triangles.positions.push(tri.map(|(x, y)| p(x, y)));
-        scene.triangles.normals.push([normal; 3]);
-        scene.triangles.base_uvs.push(tri.map(|(x, y)| uv(x, y)));
-        scene.triangles.material_ids.push(material);
-    }
-}
-
-fn point_light(position: Vec3, diffuse: f32, specular: f32, ambient: f32) -> Lightsource {
-    Lightsource {
-        name: "l".into(),
-        kind: LightKind::Point { position },
-        ambient: Vec3::splat(ambient),
-        diffuse: Vec3::splat(diffuse),
-        specular: Vec3::splat(specular),
-        const_att: 0.0,
-        lin_att: 0.0,
-        quad_att: 1.0,
-        range: None,
-    }
-}
-
-/// The parts of a scene to fill by hand; [`center_pixel`] checks them.
-fn scene(materials: Vec<Material>, lights: Vec<Lightsource>) -> SceneParts {
-    SceneParts { materials, lights, cameras: vec![camera_at(Vec3::new(0.0, 0.0, 5.0))], ..SceneParts::default() }
-}
+use glam::{Affine2, Vec2, Vec3};
+use strahl_scene::{Filter, LightKind, Lightsource, Material, Sampler, Scene, SceneParts, Texture, TextureRef, Wrap};
+mod common;
+use common::{close, look_from, matte, point_light, quad, render_film, scene};
+use strahl_shade::{RenderSettings, TextureDecode};
 
 /// The center pixel of a 1 × 1 image looks exactly down the camera's −Z.
 fn center_pixel(parts: &SceneParts, settings: RenderSettings) -> [f32; 4] {
     let scene = Scene::try_new(parts.clone()).expect("a consistent scene");
-    let bvh = build_accel(&scene);
-    render(&scene, &bvh, &RenderSettings { width: 1, height: 1, ..settings }, &|_, _| {}).0.pixels[0]
+    render_film(&scene, &RenderSettings { width: 1, height: 1, ..settings }).pixels[0]
 }
 
 fn center(scene: &SceneParts) -> [f32; 4] {
     center_pixel(scene, RenderSettings::default())
-}
-
-fn close(got: f32, want: f32) {
-    assert!((got - want).abs() <= 1e-6 * (1.0 + want.abs()), "got {got}, want {want}");
-}
-
-fn matte(ambient: f32, diffuse: f32) -> Material {
-    Material::phong_values("m", Vec3::splat(ambient), Vec3::splat(diffuse), Vec3::ZERO, 1.0)
 }
 
 #[test]
@@ -307,11 +243,10 @@ fn same_bits_with_one_and_two_threads() {
     quad(&mut s, 0.0, 1.5, false, 0);
     quad(&mut s, 0.5, 0.4, false, 1);
     let s = Scene::try_new(s).unwrap();
-    let bvh = build_accel(&s);
     let settings = RenderSettings { width: 37, height: 23, spp: 4, ..Default::default() };
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| render(&s, &bvh, &settings, &|_, _| {}).0)
+        pool.install(|| render_film(&s, &settings))
     };
     let (one, two) = (run(1), run(2));
     let bits = |f: &strahl_shade::Film| f.pixels.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();

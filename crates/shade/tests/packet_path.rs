@@ -5,13 +5,15 @@
 use std::path::Path;
 
 use glam::Vec3;
-use strahl_accel::SceneBvh;
 use strahl_scene::{LightKind, LoadOptions, Scene};
-use strahl_shade::{Film, RenderSettings, RowPath, TextureDecode, build_accel, render_with};
+use strahl_shade::{Film, RenderSettings, RowPath, TextureDecode};
+
+mod common;
 
 fn load(rel: &str) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel);
-    strahl_scene::load(&path, &LoadOptions { headlight: true, ..Default::default() }).expect("scene loads")
+    strahl_scene::load(&path, &LoadOptions { headlight: true, texcoord0: true, ..Default::default() })
+        .expect("scene loads")
 }
 
 fn settings(spp: u32) -> RenderSettings {
@@ -25,10 +27,10 @@ fn settings(spp: u32) -> RenderSettings {
     }
 }
 
-fn film(scene: &Scene, bvh: &SceneBvh, spp: u32, path: RowPath, threads: usize) -> (Film, u64) {
+fn film(scene: &Scene, spp: u32, path: RowPath, threads: usize) -> (Film, u64) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let s = settings(spp);
-    let (film, counts) = pool.install(|| render_with(scene, bvh, &s, path, &|_, _| {}));
+    let (film, counts) = pool.install(|| common::render_with(scene, &s, &[], Some(path)));
     (film, counts.shadow)
 }
 
@@ -67,11 +69,10 @@ fn packet_rows_equal_single_rows() {
     scenes.push((name, with_more_lights(s)));
     let mut shadow_total = 0;
     for (name, scene) in &scenes {
-        let bvh = build_accel(scene);
         for spp in [1, 5] {
-            let (want, want_shadow) = film(scene, &bvh, spp, RowPath::Single, 1);
+            let (want, want_shadow) = film(scene, spp, RowPath::Single, 1);
             for threads in [1, 3] {
-                let (got, got_shadow) = film(scene, &bvh, spp, RowPath::Packets, threads);
+                let (got, got_shadow) = film(scene, spp, RowPath::Packets, threads);
                 assert_eq!(bits(&got), bits(&want), "{name} spp {spp} threads {threads}");
                 assert_eq!(got_shadow, want_shadow, "{name}: shadow ray count");
             }
@@ -82,4 +83,28 @@ fn packet_rows_equal_single_rows() {
     }
     assert!(shadow_total > 10_000, "{shadow_total}");
     assert_eq!(RowPath::choose(&scenes[0].1), RowPath::Packets);
+}
+
+/// Every pass is the same bits on both row renderers and any thread count,
+/// and asking for passes leaves the beauty's bits alone.
+#[test]
+fn passes_are_the_same_bits_on_both_paths() {
+    let scene = with_more_lights(load("scenes/showcase.gltf"));
+    let s = settings(3);
+    let (plain, _) = common::render_with(&scene, &s, &[], Some(RowPath::Packets));
+    let all = strahl_shade::Pass::ALL;
+    let (want, _) = common::render_with(&scene, &s, &all, Some(RowPath::Single));
+    assert_eq!(bits(&want), bits(&plain), "passes changed the beauty");
+    assert_eq!(want.passes.len(), 9 + scene.lights().len());
+    let pass_bits = |f: &Film| {
+        f.passes.iter().map(|p| p.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>()
+    };
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let (got, _) = pool.install(|| common::render_with(&scene, &s, &all, Some(RowPath::Packets)));
+        assert_eq!(bits(&got), bits(&want), "threads {threads}");
+        assert_eq!(pass_bits(&got), pass_bits(&want), "threads {threads}");
+    }
+    let diffuse = want.pass("diffuse").unwrap();
+    assert!(diffuse.values.iter().any(|&v| v > 0.01), "the diffuse pass is lit");
 }

@@ -32,6 +32,7 @@ struct Out<'a> {
     normals: &'a mut [[Vec3; 3]],
     base_uvs: &'a mut [[Vec2; 3]],
     emissive_uvs: &'a mut [[Vec2; 3]],
+    uvs0: &'a mut [[Vec2; 3]],
     colors: &'a mut [[Vec3; 3]],
     color_alphas: &'a mut [[f32; 3]],
     material_ids: &'a mut [u32],
@@ -47,6 +48,7 @@ impl<'a> Out<'a> {
         let (n0, n1) = split(self.normals, n);
         let (b0, b1) = split(self.base_uvs, n);
         let (e0, e1) = split(self.emissive_uvs, n);
+        let (u0, u1) = split(self.uvs0, n);
         let (c0, c1) = split(self.colors, n);
         let (a0, a1) = split(self.color_alphas, n);
         let (m0, m1) = split(self.material_ids, n);
@@ -56,6 +58,7 @@ impl<'a> Out<'a> {
                 normals: n0,
                 base_uvs: b0,
                 emissive_uvs: e0,
+                uvs0: u0,
                 colors: c0,
                 color_alphas: a0,
                 material_ids: m0,
@@ -65,6 +68,7 @@ impl<'a> Out<'a> {
                 normals: n1,
                 base_uvs: b1,
                 emissive_uvs: e1,
+                uvs0: u1,
                 colors: c1,
                 color_alphas: a1,
                 material_ids: m1,
@@ -145,6 +149,7 @@ fn fill(p: &Placed<'_>, start: usize, out: Out<'_>) -> usize {
     };
     uvs(out.base_uvs, &prim.base_uvs);
     uvs(out.emissive_uvs, &prim.emissive_uvs);
+    uvs(out.uvs0, &prim.uvs0);
     if !out.colors.is_empty() {
         match &prim.colors {
             Some(src) => {
@@ -173,6 +178,7 @@ pub(crate) fn assemble(jobs: &[(&Primitive, &glam::Mat4)]) -> Result<Assembled, 
     let total = jobs.iter().fold(0usize, |n, (p, _)| n.saturating_add(p.triangles.len()));
     let want_base = jobs.iter().any(|(p, _)| p.wants_base_uvs);
     let want_emissive = jobs.iter().any(|(p, _)| p.wants_emissive_uvs);
+    let want_uvs0 = jobs.iter().any(|(p, _)| p.uvs0.is_some());
     let want_colors = jobs.iter().any(|(p, _)| p.colors.is_some());
     let want_alphas = jobs.iter().any(|(p, _)| p.color_alphas.is_some());
 
@@ -180,7 +186,7 @@ pub(crate) fn assemble(jobs: &[(&Primitive, &glam::Mat4)]) -> Result<Assembled, 
     let t = &mut out.triangles;
     let bytes_per = 2 * 36
         + 4
-        + 24 * (want_base as usize + want_emissive as usize)
+        + 24 * (want_base as usize + want_emissive as usize + want_uvs0 as usize)
         + 36 * want_colors as usize
         + 12 * want_alphas as usize;
     let too_big = || {
@@ -203,6 +209,10 @@ pub(crate) fn assemble(jobs: &[(&Primitive, &glam::Mat4)]) -> Result<Assembled, 
         reserve(&mut t.emissive_uvs, total).map_err(|_| too_big())?;
         t.emissive_uvs.resize(total, [Vec2::ZERO; 3]);
     }
+    if want_uvs0 {
+        reserve(&mut t.uvs0, total).map_err(|_| too_big())?;
+        t.uvs0.resize(total, [Vec2::ZERO; 3]);
+    }
     if want_colors {
         reserve(&mut t.colors, total).map_err(|_| too_big())?;
         t.colors.resize(total, [Vec3::ONE; 3]);
@@ -218,6 +228,7 @@ pub(crate) fn assemble(jobs: &[(&Primitive, &glam::Mat4)]) -> Result<Assembled, 
         normals: &mut t.normals,
         base_uvs: &mut t.base_uvs,
         emissive_uvs: &mut t.emissive_uvs,
+        uvs0: &mut t.uvs0,
         colors: &mut t.colors,
         color_alphas: &mut t.color_alphas,
         material_ids: &mut t.material_ids,

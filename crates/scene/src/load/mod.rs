@@ -56,6 +56,9 @@ pub struct LoadOptions {
     pub time: Option<f32>,
     /// `--animation NAME|INDEX`: only this animation is applied; `None`: all.
     pub animation: Option<AnimationSelect>,
+    /// Keep every primitive's TEXCOORD_0 (the `uv` pass reads it); off, only
+    /// the sets that textures read are kept.
+    pub texcoord0: bool,
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -164,7 +167,9 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
     for d in &walked.draws {
         if !decoded[d.mesh] {
             decoded[d.mesh] = true;
-            meshes[d.mesh] = primitive::decode_mesh(root, &buffers, d.mesh, &mut table, &mut findings).map_err(fail)?;
+            meshes[d.mesh] =
+                primitive::decode_mesh(root, &buffers, d.mesh, options.texcoord0, &mut table, &mut findings)
+                    .map_err(fail)?;
         }
     }
     report_findings(&findings, &mut warnings);
@@ -264,6 +269,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
         camera: 0,
         warnings: Vec::new(),
         stats: SceneStats { nodes: walked.nodes, meshes: walked.meshes, instances: walked.instances },
+        keeps_texcoord0: options.texcoord0,
     };
 
     if named.is_empty() {

@@ -20,6 +20,8 @@ pub(crate) struct Primitive {
     /// when it has no texture or the primitive lacks the set.
     pub base_uvs: Option<Vec<Vec2>>,
     pub emissive_uvs: Option<Vec<Vec2>>,
+    /// TEXCOORD_0 for the uv pass (only when loading keeps it).
+    pub uvs0: Option<Vec<Vec2>>,
     /// COLOR_0 as linear RGB.
     pub colors: Option<Vec<Vec3>>,
     /// COLOR_0's alpha, only where it has one and the material is MASK or
@@ -55,6 +57,7 @@ pub(crate) fn decode_mesh(
     root: &Root,
     buffers: &Buffers<'_>,
     index: usize,
+    texcoord0: bool,
     materials: &mut MaterialTable,
     findings: &mut Findings,
 ) -> Result<Vec<Primitive>, String> {
@@ -78,17 +81,19 @@ pub(crate) fn decode_mesh(
             }
             Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan => {}
         }
-        out.push(decode_primitive(root, buffers, prim, mode, &what, materials, findings)?);
+        out.push(decode_primitive(root, buffers, prim, mode, &what, texcoord0, materials, findings)?);
     }
     Ok(out)
 }
 
+#[allow(clippy::too_many_arguments)] // the decoder's inputs, each used once
 fn decode_primitive(
     root: &Root,
     buffers: &Buffers<'_>,
     prim: &gltf::json::mesh::Primitive,
     mode: Mode,
     what: &str,
+    texcoord0: bool,
     materials: &mut MaterialTable,
     findings: &mut Findings,
 ) -> Result<Primitive, String> {
@@ -141,6 +146,12 @@ fn decode_primitive(
     };
     let base_uvs = read_uvs(base_set)?;
     let emissive_uvs = if emissive_set == base_set { base_uvs.clone() } else { read_uvs(emissive_set)? };
+    // The uv pass's TEXCOORD_0, where the primitive has it.
+    let uvs0 = match (texcoord0, base_set, attribute(Semantic::TexCoords(0))) {
+        (false, _, _) | (_, _, None) => None,
+        (true, Some(0), Some(_)) => base_uvs.clone(),
+        (true, _, Some(_)) => read_uvs(Some(0))?,
+    };
 
     let wants_alpha = materials.materials[material as usize].is_non_opaque();
     let (colors, color_alphas) = match attribute(Semantic::Colors(0)) {
@@ -177,6 +188,7 @@ fn decode_primitive(
         normals,
         base_uvs,
         emissive_uvs,
+        uvs0,
         colors,
         color_alphas,
         triangles,

@@ -1,3 +1,5 @@
+//! The image a scene is rendered (or exported) for: size, sampling,
+//! colours and how base color texels are decoded.
 use glam::Vec3;
 
 /// How 8-bit base color texels become linear values.
@@ -8,6 +10,18 @@ pub enum TextureDecode {
     Srgb,
     /// value / 255, as the original raytracer did.
     Raw,
+}
+
+impl TextureDecode {
+    /// The linear value of every 8-bit texel value (the renderer's lookup
+    /// and the exporters' baked textures both read it).
+    #[must_use]
+    pub fn table(self) -> [f32; 256] {
+        match self {
+            TextureDecode::Srgb => strahl_image::srgb::decode_table_8bit(),
+            TextureDecode::Raw => std::array::from_fn(|i| i as f32 / 255.0),
+        }
+    }
 }
 
 /// What to render, already checked by the caller (sizes ≥ 1, spp ≥ 1,
