@@ -92,13 +92,7 @@ fn run_slurm(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
     };
     match &split {
         Split::Frames(frames) => {
-            let several = frames.frames().len() > 1;
-            if let Some(o) = outputs.iter().find(|o| several && !file_name(&o.path).contains('#')) {
-                return Err(usage(format!(
-                    "{}: several frames need a run of # in the output name for the frame number (e.g. shot_####.exr)",
-                    o.path.display()
-                )));
-            }
+            frames::check_markers(outputs.iter().map(|o| o.path.as_path()), frames.frames().len())?;
         }
         Split::Tiles(n) => {
             let [out] = outputs.as_slice() else {

@@ -102,15 +102,7 @@ fn plan(args: &RenderArgs) -> anyhow::Result<Vec<Job>> {
         let outputs = settings::check_outputs(&args.outputs)?;
         return Ok(vec![Job { frame: None, time: args.scene.time, outputs }]);
     };
-    if frames.len() > 1
-        && let Some(plain) = args.outputs.iter().find(|p| !frames::has_frame_marker(p))
-    {
-        return Err(settings::usage(format!(
-            "{}: {} frames need a run of # in the output name for the frame number (e.g. shot_####.exr)",
-            plain.display(),
-            frames.len()
-        )));
-    }
+    frames::check_markers(args.outputs.iter().map(PathBuf::as_path), frames.len())?;
     let mut seen = std::collections::HashMap::new();
     let mut jobs = Vec::with_capacity(frames.len());
     for n in frames {

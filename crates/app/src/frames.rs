@@ -52,6 +52,21 @@ pub fn parse_frame_range(s: &str) -> Result<FrameRange, String> {
 }
 
 /// Whether the file name (not the directories) has a run of `#`.
+/// `count` frames need a `#` run in every output name (the frame number
+/// goes there); a usage error names the first output without one.
+pub fn check_markers<'a>(outputs: impl IntoIterator<Item = &'a Path>, count: usize) -> anyhow::Result<()> {
+    if count <= 1 {
+        return Ok(());
+    }
+    match outputs.into_iter().find(|p| !has_frame_marker(p)) {
+        Some(plain) => Err(crate::settings::usage(format!(
+            "{}: {count} frames need a run of # in the output name for the frame number (e.g. shot_####.exr)",
+            plain.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 pub fn has_frame_marker(path: &Path) -> bool {
     path.file_name().is_some_and(|n| n.to_string_lossy().contains('#'))
 }

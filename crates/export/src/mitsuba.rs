@@ -6,7 +6,8 @@
 //! * sensor: `perspective`, fov_axis y, fov = yfov, to_world = the camera's
 //!   world matrix × diag(−1, 1, −1) (Mitsuba looks down +Z with +X to the
 //!   left of the image); spp 1 is a stratified sampler without jitter (the
-//!   pixel centre), box filter, rgba float32 film;
+//!   pixel centre), more a jittered stratified one, box filter, rgba float32
+//!   film;
 //! * materials: `twosided` `diffuse` with reflectance π·O_d (Mitsuba's
 //!   diffuse BSDF is reflectance / π), times the texture;
 //! * lights: `point` intensity I_d / c2, `directional` irradiance I_d / c0
@@ -311,9 +312,12 @@ fn write_sensor(xml: &mut String, view: &SceneView, options: &ExportOptions, rea
             "    <sampler type=\"stratified\">\n      <integer name=\"sample_count\" value=\"1\"/>\n      <boolean name=\"jitter\" value=\"false\"/>\n    </sampler>"
         );
     } else {
+        // Stratified and jittered, as strahl's own samples are: with
+        // `independent`, Mitsuba's emitter choice adds noise that strahl's
+        // image does not have. (Mitsuba rounds the count up to a square.)
         let _ = writeln!(
             xml,
-            "    <sampler type=\"independent\">\n      <integer name=\"sample_count\" value=\"{}\"/>\n    </sampler>",
+            "    <sampler type=\"stratified\">\n      <integer name=\"sample_count\" value=\"{}\"/>\n      <boolean name=\"jitter\" value=\"true\"/>\n    </sampler>",
             settings.spp
         );
     }

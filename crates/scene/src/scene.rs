@@ -12,17 +12,8 @@ use crate::{Camera, Instance, Lightsource, Material, Texture, Triangles};
 /// once is baked into the world-space [`Scene::triangles`].
 #[derive(Clone, Debug)]
 pub struct Scene {
-    triangles: Triangles,
-    meshes: Vec<Triangles>,
-    instances: Vec<Instance>,
-    materials: Vec<Material>,
-    textures: Vec<Texture>,
-    lights: Vec<Lightsource>,
-    cameras: Vec<Camera>,
-    camera: usize,
-    warnings: Vec<String>,
-    stats: SceneStats,
-    keeps_texcoord0: bool,
+    /// The parts, checked by [`Scene::try_new`]; never changed after.
+    parts: SceneParts,
 }
 
 /// The parts of a [`Scene`], unchecked: fill them (by hand or from
@@ -126,124 +117,74 @@ impl Scene {
                 return Err(SceneError::CameraNotFinite { camera, name: c.name.clone() });
             }
         }
-        let SceneParts {
-            triangles,
-            meshes,
-            instances,
-            materials,
-            textures,
-            lights,
-            cameras,
-            camera,
-            warnings,
-            stats,
-            keeps_texcoord0,
-        } = parts;
-        Ok(Scene {
-            triangles,
-            meshes,
-            instances,
-            materials,
-            textures,
-            lights,
-            cameras,
-            camera,
-            warnings,
-            stats,
-            keeps_texcoord0,
-        })
+        Ok(Scene { parts })
     }
 
     /// The parts back, to change and check again.
     pub fn into_parts(self) -> SceneParts {
-        let Scene {
-            triangles,
-            meshes,
-            instances,
-            materials,
-            textures,
-            lights,
-            cameras,
-            camera,
-            warnings,
-            stats,
-            keeps_texcoord0,
-        } = self;
-        SceneParts {
-            triangles,
-            meshes,
-            instances,
-            materials,
-            textures,
-            lights,
-            cameras,
-            camera,
-            warnings,
-            stats,
-            keeps_texcoord0,
-        }
+        self.parts
     }
 
     /// The world-space triangles (everything not instanced).
     pub fn triangles(&self) -> &Triangles {
-        &self.triangles
+        &self.parts.triangles
     }
 
     /// World-space corner positions of [`Scene::triangles`].
     pub fn positions(&self) -> &[[Vec3; 3]] {
-        &self.triangles.positions
+        &self.parts.triangles.positions
     }
 
     /// The instanced meshes, each once, in object space.
     pub fn meshes(&self) -> &[Triangles] {
-        &self.meshes
+        &self.parts.meshes
     }
 
     /// One entry per draw of an instanced mesh.
     pub fn instances(&self) -> &[Instance] {
-        &self.instances
+        &self.parts.instances
     }
 
     pub fn materials(&self) -> &[Material] {
-        &self.materials
+        &self.parts.materials
     }
 
     pub fn textures(&self) -> &[Texture] {
-        &self.textures
+        &self.parts.textures
     }
 
     /// Every light of the scene, world space, including the headlight when
     /// one was added.
     pub fn lights(&self) -> &[Lightsource] {
-        &self.lights
+        &self.parts.lights
     }
 
     /// Every camera, in depth-first node order; the automatic camera is the
     /// only entry when the file has none. Never empty.
     pub fn cameras(&self) -> &[Camera] {
-        &self.cameras
+        &self.parts.cameras
     }
 
     /// Index into [`Scene::cameras`] of the camera to render from.
     pub fn camera_index(&self) -> usize {
-        self.camera
+        self.parts.camera
     }
 
     /// Whether any material is MASK or BLEND: only then do rays need the
     /// filtered (any-hit) queries.
     pub fn has_non_opaque(&self) -> bool {
-        self.materials.iter().any(|m| m.is_non_opaque())
+        self.parts.materials.iter().any(|m| m.is_non_opaque())
     }
 
     /// Whether TEXCOORD_0 was kept in the triangles' `uvs0` (see
     /// [`crate::LoadOptions::texcoord0`]).
     pub fn keeps_texcoord0(&self) -> bool {
-        self.keeps_texcoord0
+        self.parts.keeps_texcoord0
     }
 
     /// Whether any material is BLEND.
     pub fn has_blend(&self) -> bool {
-        self.materials.iter().any(|m| m.alpha_mode == crate::AlphaMode::Blend)
+        self.parts.materials.iter().any(|m| m.alpha_mode == crate::AlphaMode::Blend)
     }
 
     /// Per triangle: whether its material is MASK or BLEND (what the BVH
@@ -253,38 +194,38 @@ impl Scene {
         if !self.has_non_opaque() {
             return Vec::new();
         }
-        let flags: Vec<bool> = self.materials.iter().map(|m| m.is_non_opaque()).collect();
-        self.triangles.material_ids.iter().map(|&m| flags.get(m as usize).copied().unwrap_or(false)).collect()
+        let flags: Vec<bool> = self.parts.materials.iter().map(|m| m.is_non_opaque()).collect();
+        self.parts.triangles.material_ids.iter().map(|&m| flags.get(m as usize).copied().unwrap_or(false)).collect()
     }
 
     /// The camera to render from.
     pub fn active_camera(&self) -> &Camera {
-        &self.cameras[self.camera]
+        &self.parts.cameras[self.parts.camera]
     }
 
     /// Non-fatal problems found while loading, one line each, in the order
     /// they were found; never printed by this crate.
     pub fn warnings(&self) -> &[String] {
-        &self.warnings
+        &self.parts.warnings
     }
 
     pub fn stats(&self) -> &SceneStats {
-        &self.stats
+        &self.parts.stats
     }
 
     /// World-space (baked) triangles.
     pub fn triangle_count(&self) -> usize {
-        self.triangles.len()
+        self.parts.triangles.len()
     }
 
     /// Triangles held once for the instanced meshes.
     pub fn unique_instanced_triangle_count(&self) -> usize {
-        self.meshes.iter().map(Triangles::len).sum()
+        self.parts.meshes.iter().map(Triangles::len).sum()
     }
 
     /// Triangles the instances draw (each instance counts its mesh).
     pub fn instanced_triangle_count(&self) -> u64 {
-        self.instances.iter().map(|i| self.meshes[i.mesh() as usize].len() as u64).sum()
+        self.parts.instances.iter().map(|i| self.parts.meshes[i.mesh() as usize].len() as u64).sum()
     }
 
     /// Triangles drawn: the baked ones plus every instance's mesh.
@@ -295,9 +236,9 @@ impl Scene {
     /// World-space axis-aligned bounds of all finite triangle corners,
     /// instances included, or `None` for a scene without any.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
-        let mesh_bounds: Vec<_> = self.meshes.iter().map(Triangles::bounds).collect();
-        let mut all = self.triangles.bounds();
-        for i in self.instances.iter().filter(|i| i.is_invertible()) {
+        let mesh_bounds: Vec<_> = self.parts.meshes.iter().map(Triangles::bounds).collect();
+        let mut all = self.parts.triangles.bounds();
+        for i in self.parts.instances.iter().filter(|i| i.is_invertible()) {
             let Some((lo, hi)) = mesh_bounds[i.mesh() as usize] else { continue };
             for k in 0..8 {
                 let c = Vec3::new(
