@@ -2,7 +2,7 @@
 # The Blender extension (blender/strahl_blender): installs Blender as a
 # Python module (PyPI `bpy`, the 5.0 series, which needs Python 3.11) with
 # pytest, OpenEXR's binding and maturin into target/venv-blender (made once;
-# pip's downloads are kept in target/pip-cache), builds the extension zip
+# the downloaded wheels are kept in target/blender-pip), builds the extension zip
 # with scripts/blender-addon.sh and the CLI (target/debug/strahl), then runs
 # tests/blender with pytest. The tests install the zip as an extension into
 # a temporary Blender user folder; Blender's session temp folder is in it
@@ -13,7 +13,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV=target/venv-blender
+WHEELS=target/blender-pip
 BPY="bpy>=5.0,<5.1"
+TOOLS=("$BPY" pytest OpenEXR "maturin>=1.9.4,<2")
 
 missing() {
   if [ "${CI:-}" = true ]; then
@@ -39,9 +41,12 @@ if ! venv_ok; then
   echo "suite-blender: installing $BPY (Blender as a Python module, ~400 MB), pytest, OpenEXR and maturin into $VENV (test-only) ..." >&2
   rm -rf "$VENV"
   "$PY311" -m venv "$VENV"
-  PIP_CACHE_DIR="$PWD/target/pip-cache" "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
-    "$BPY" pytest OpenEXR "maturin>=1.9.4,<2" \
-    || missing "pip could not install $BPY and the test tools"
+  # The downloaded wheels stay in $WHEELS: a new venv installs from there.
+  pip=("$VENV/bin/python" -m pip --disable-pip-version-check)
+  if ! "${pip[@]}" install --quiet --no-index --find-links "$WHEELS" "${TOOLS[@]}" 2>/dev/null; then
+    "${pip[@]}" download --quiet -d "$WHEELS" "${TOOLS[@]}" || missing "pip could not download ${TOOLS[*]}"
+    "${pip[@]}" install --quiet --no-index --find-links "$WHEELS" "${TOOLS[@]}" || missing "pip could not install ${TOOLS[*]}"
+  fi
   venv_ok || missing "$VENV does not import bpy 5.0, pytest, OpenEXR and maturin"
 fi
 

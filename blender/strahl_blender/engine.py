@@ -70,6 +70,10 @@ class StrahlRenderEngine(bpy.types.RenderEngine):
     bl_idname = "STRAHL"
     bl_label = "strahl"
     bl_use_preview = False
+    # The materials are Blender's own node trees (what the glTF exporter
+    # reads): keep their nodes in the editor, and EEVEE for Material Preview.
+    bl_use_shading_nodes_custom = False
+    bl_use_eevee_viewport = True
     bl_use_postprocess = True
 
     def update_render_passes(self, scene=None, renderlayer=None):

@@ -9,6 +9,7 @@ with or without `--frame N` (the file has no animation), is the same image.
 import json
 import os
 import struct
+import sys
 
 import bpy
 
@@ -50,8 +51,10 @@ def export_glb(path, scene, view_layer, light_units):
             # the render's own depsgraph is.
             scene.frame_set(scene.frame_current, subframe=scene.frame_subframe)
             result = bpy.ops.export_scene.gltf(filepath=str(path), **export_settings(light_units))
-    except RuntimeError as e:  # the exporter's own report, e.g. an unsupported feature
-        raise ExportError(f"Blender's glTF exporter failed: {e}") from None
+    except RuntimeError as e:  # the operator's report; a Python error in it ends with its last line
+        print(f"strahl: Blender's glTF exporter failed:\n{e}", file=sys.stderr)
+        last = [line for line in str(e).splitlines() if line.strip()][-1:] or ["(no message)"]
+        raise ExportError(f"Blender's glTF exporter failed: {last[0].strip()}") from None
     if "FINISHED" not in result or not os.path.isfile(path):
         raise ExportError(f"Blender's glTF exporter did not write {path}")
 

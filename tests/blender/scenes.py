@@ -141,7 +141,8 @@ def spot_scene():
 
 def render(out_dir, name="engine"):
     """F12 in background mode; the Render Result saved as a 32-bit float
-    EXR (no view transform applies to EXR) and read back: (H, W, 4)."""
+    EXR and read back: (H, W, 4). The scene's view transform (AgX, the
+    factory default) is not applied to EXR: the bit-for-bit tests show it."""
     result = bpy.ops.render.render()
     assert result == {"FINISHED"}
     return save_result(out_dir, name)

@@ -19,6 +19,7 @@ SCENES = {
 @pytest.mark.parametrize("name", SCENES)
 def test_engine_equals_cli_of_the_hand_export(scene, cli, tmp_path, name):
     SCENES[name]()
+    assert scene.view_settings.view_transform == "AgX"  # not applied to the EXR read back
     engine = scenes.render(tmp_path)
     glb = scenes.hand_export(tmp_path / f"{name}.glb")
     reference = scenes.cli_render(cli, glb, tmp_path, "--spp", 4)

@@ -61,7 +61,10 @@ def test_headlight(scene, cli, tmp_path):
     assert lit[..., :3].max() > 0.05 and dark[..., :3].max() == 0.0
 
 
-def test_settings_panel_is_registered(scene):
+def test_settings_panel_is_registered(scene, extension):
+    engine = extension.engine.StrahlRenderEngine
+    assert (engine.bl_idname, engine.bl_label) == ("STRAHL", "strahl")
+    assert engine.bl_use_shading_nodes_custom is False  # Blender's shader nodes stay in the editor
     panels = {p.__name__: p for p in bpy.types.Panel.__subclasses__()}
     assert "STRAHL" in panels["RENDER_PT_strahl"].COMPAT_ENGINES
     assert "STRAHL" in panels["RENDER_PT_format"].COMPAT_ENGINES  # Blender's own output panels
