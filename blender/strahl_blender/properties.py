@@ -96,7 +96,6 @@ class StrahlRenderSettings(bpy.types.PropertyGroup):
         default=0,
         min=0,
         soft_max=1 << 20,
-        subtype="NONE",
     )
 
 

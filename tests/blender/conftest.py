@@ -31,8 +31,11 @@ def cli_path() -> Path:
     return Path(os.environ.get("STRAHL_BIN", ROOT / "target" / "debug" / "strahl"))
 
 
+MODULE = "bl_ext.user_default.strahl"
+
+
 @pytest.fixture(scope="session")
-def extension():
+def installed():
     """The extension, installed from the zip like Preferences → Install from Disk."""
     zip_path = os.environ["STRAHL_BLENDER_ZIP"]
     assert Path(zip_path).is_file(), zip_path
@@ -40,7 +43,7 @@ def extension():
         filepath=zip_path, repo="user_default", enable_on_install=True
     )
     assert result == {"FINISHED"}
-    module = sys.modules.get("bl_ext.user_default.strahl")
+    module = sys.modules.get(MODULE)
     assert module is not None, "the extension did not load"
     # Its wheel went into the user folder, not into the test's own venv.
     import strahl
@@ -48,7 +51,13 @@ def extension():
     user = Path(os.environ["BLENDER_USER_RESOURCES"]).resolve()
     assert user in Path(strahl.__file__).resolve().parents, strahl.__file__
     assert any(getattr(e, "bl_idname", None) == "STRAHL" for e in bpy.types.RenderEngine.__subclasses__())
-    return module
+    return MODULE
+
+
+@pytest.fixture
+def extension(installed):
+    """The extension's module as it is loaded now (disabling and enabling it loads it again)."""
+    return sys.modules[installed]
 
 
 @pytest.fixture(scope="session")

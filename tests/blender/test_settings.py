@@ -70,3 +70,12 @@ def test_settings_panel_is_registered(scene, extension):
     assert "STRAHL" in panels["RENDER_PT_format"].COMPAT_ENGINES  # Blender's own output panels
     for prop in ("spp", "light_units", "headlight", "ambient", "background", "texture_decode", "threads"):
         assert bpy.types.Scene.bl_rna.properties["strahl"].fixed_type.properties[prop].description
+
+
+def test_disable_and_enable_again(extension, installed):
+    from bl_ui.properties_output import RENDER_PT_format
+
+    assert bpy.ops.preferences.addon_disable(module=installed) == {"FINISHED"}
+    assert not hasattr(bpy.types.Scene, "strahl") and "STRAHL" not in RENDER_PT_format.COMPAT_ENGINES
+    assert bpy.ops.preferences.addon_enable(module=installed) == {"FINISHED"}
+    assert hasattr(bpy.types.Scene, "strahl") and "STRAHL" in RENDER_PT_format.COMPAT_ENGINES
