@@ -91,7 +91,7 @@ class Scene:
         background: linear RGB (default black). texture_decode: default the one
         given to load(). threads: worker threads (default one per core; the image
         is the same for any number). time: only None here (the time is a load() option).
-        progress(fraction) is called from the calling thread as rows finish; an
+        progress(fraction) is called from the calling thread about every 50 ms; an
         exception it raises cancels the render and is raised here.
         aovs: passes to compute beside the beauty ("ambient", "diffuse", "specular",
         "emission", "shadowed", "lights", "normal", "depth", "position", "uv", or "all"),

@@ -94,11 +94,12 @@ pub fn render_interruptible(
             if step.is_ok()
                 && let Some(callback) = progress
             {
+                // Every slice, changed or not: a caller that cancels from
+                // here (Blender's Esc) is heard within a slice even while
+                // rows take long.
                 let done = rows_done.load(Ordering::Relaxed);
-                if reported != Some(done) {
-                    reported = Some(done);
-                    step = callback.call1((done as f64 / rows.max(1) as f64,)).map(drop);
-                }
+                reported = Some(done);
+                step = callback.call1((done as f64 / rows.max(1) as f64,)).map(drop);
             }
             if let Err(e) = step {
                 cancel.store(true, Ordering::Relaxed);
