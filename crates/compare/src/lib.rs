@@ -54,9 +54,9 @@ pub use refcase::{
     read_case_tolerances, refcase_verdict,
 };
 pub use report::{
-    CompareOptions, CompareReport, Coverage, FlipSummary, ImageSummary, LdrFlipSummary, ScaleFit, compare,
-    compare_files, compare_files_with_images,
+    CompareOptions, CompareReport, Comparison, Coverage, FlipSummary, ImageSummary, LdrFlipSummary, ScaleFit, compare,
+    compare_files, compare_files_full, compare_files_with_images, compare_keeping_flip,
 };
 pub use scale_fit::{HINT_TOLERANCE, fit_scale, unit_hint};
 pub use strahl_image::{linear_to_srgb, srgb_to_linear};
-pub use text::format_report;
+pub use text::{format_report, scale_fit_sentence};

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::bounds::{Bound, BoundCheck, MetricName, Scope};
 use crate::edges::edge_band;
-use crate::flip::{ExposureRange, FlipParams, hdr_flip, ldr_flip};
+use crate::flip::{ExposureRange, FlipMap, FlipParams, hdr_flip, ldr_flip};
 use crate::linear::check_same_size;
 use crate::metrics::{Metrics, compute_metrics};
 use crate::read::{ReadOptions, SourceInfo, read_image_with};
@@ -142,16 +142,32 @@ pub fn compare_files_with_images(
     reference: &Path,
     options: &CompareOptions,
 ) -> Result<(CompareReport, LinearImage, LinearImage), CompareError> {
+    compare_files_full(test, reference, options).map(|c| (c.report, c.test, c.reference))
+}
+
+/// A comparison with everything it computed on the way: the report, the two
+/// images as read, and the per-pixel HDR-FLIP map (for an HTML report).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Comparison {
+    pub report: CompareReport,
+    pub test: LinearImage,
+    pub reference: LinearImage,
+    /// `None` when FLIP was skipped.
+    pub flip_map: Option<FlipMap>,
+}
+
+/// [`compare_files_with_images`], also keeping the HDR-FLIP map.
+pub fn compare_files_full(test: &Path, reference: &Path, options: &CompareOptions) -> Result<Comparison, CompareError> {
     let read = |path: &Path, layer: &Option<String>| read_image_with(path, &ReadOptions { layer: layer.clone() });
     let (t, t_info) = read(test, &options.test_layer)?;
     let (r, r_info) = read(reference, &options.reference_layer)?;
     check_same_size(&t, &r, &test.display().to_string(), &reference.display().to_string())?;
-    let mut report = compare(&t, &r, options)?;
+    let (mut report, flip_map) = compare_keeping_flip(&t, &r, options)?;
     report.test.path = Some(test.display().to_string());
     report.test.source = Some(t_info);
     report.reference.path = Some(reference.display().to_string());
     report.reference.source = Some(r_info);
-    Ok((report, t, r))
+    Ok(Comparison { report, test: t, reference: r, flip_map })
 }
 
 /// Compares two images in memory (see [`CompareReport`]).
@@ -160,6 +176,16 @@ pub fn compare(
     reference: &LinearImage,
     options: &CompareOptions,
 ) -> Result<CompareReport, CompareError> {
+    compare_keeping_flip(test, reference, options).map(|(report, _)| report)
+}
+
+/// [`compare`], also handing back the HDR-FLIP map it averaged (`None` when
+/// FLIP was skipped), so that a report can show it without computing it twice.
+pub fn compare_keeping_flip(
+    test: &LinearImage,
+    reference: &LinearImage,
+    options: &CompareOptions,
+) -> Result<(CompareReport, Option<FlipMap>), CompareError> {
     check_same_size(test, reference, "test", "reference")?;
     if !(options.threshold.is_finite() && options.threshold >= 0.0) {
         return Err(CompareError::InvalidArgument(format!(
@@ -255,7 +281,7 @@ pub fn compare(
     };
     report.checks = options.bounds.iter().map(|b| check(&report, b)).collect();
     report.passed = report.checks.iter().all(|c| !c.exceeded);
-    Ok(report)
+    Ok((report, flip_map))
 }
 
 /// The covered pixels: alpha > 0 wherever an image has alpha.

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::metrics::Metrics;
-use crate::report::{CompareReport, Coverage, ImageSummary};
+use crate::report::{CompareReport, Coverage, ImageSummary, ScaleFit};
 
 /// The report as a few aligned lines of text, ending with PASS or FAIL when
 /// bounds were given.
@@ -34,18 +34,13 @@ pub fn format_report(r: &CompareReport) -> String {
     table(&mut s, "", &r.all, with_covered.then_some(&r.covered), r.threshold);
 
     s.push('\n');
-    match (r.scale_fit.k, r.scale_fit.test_over_reference) {
-        (Some(k), Some(ratio)) => {
-            let _ = writeln!(s, "scale fit  REFERENCE ≈ k·TEST with k = {k:.6} (TEST/REFERENCE = {ratio:.6})");
-            if let Some(all) = &r.scale_fit.all {
-                table(&mut s, "after fit ", all, r.scale_fit.covered.as_ref().filter(|_| with_covered), r.threshold);
-            }
-            if let Some(h) = &r.scale_fit.hint {
-                let _ = writeln!(s, "hint       {h}");
-            }
+    let _ = writeln!(s, "scale fit  {}", scale_fit_sentence(&r.scale_fit));
+    if r.scale_fit.k.is_some() {
+        if let Some(all) = &r.scale_fit.all {
+            table(&mut s, "after fit ", all, r.scale_fit.covered.as_ref().filter(|_| with_covered), r.threshold);
         }
-        _ => {
-            let _ = writeln!(s, "scale fit  none: TEST is black where REFERENCE is covered");
+        if let Some(h) = &r.scale_fit.hint {
+            let _ = writeln!(s, "hint       {h}");
         }
     }
     if let Some((f, e)) = r.flip.as_ref().and_then(|f| f.exposures.map(|e| (f, e))) {
@@ -80,7 +75,18 @@ pub fn format_report(r: &CompareReport) -> String {
     s
 }
 
-fn describe(img: &ImageSummary, fallback: &str) -> String {
+/// The scale fit in one sentence, as the text and HTML reports give it
+/// (without the unit hint, which is a sentence of its own).
+#[must_use]
+pub fn scale_fit_sentence(fit: &ScaleFit) -> String {
+    match (fit.k, fit.test_over_reference) {
+        (Some(k), Some(ratio)) => format!("REFERENCE ≈ k·TEST with k = {k:.6} (TEST/REFERENCE = {ratio:.6})"),
+        _ => "none: TEST is black where REFERENCE is covered".to_string(),
+    }
+}
+
+/// A file as the reports name it: path, format, channels, layer.
+pub(crate) fn describe(img: &ImageSummary, fallback: &str) -> String {
     let mut out = img.path.clone().unwrap_or_else(|| fallback.to_string());
     if let Some(src) = &img.source {
         let fmt = match src.format {
@@ -123,6 +129,7 @@ fn table(s: &mut String, prefix: &str, all: &Metrics, covered: Option<&Metrics>,
     row("HDR-FLIP mean", &|m| m.flip.map_or("-".into(), |f| format!("{f:.5}")));
 }
 
-fn sci(v: f64) -> String {
+/// A metric in the reports' notation: 4 decimals, scientific.
+pub(crate) fn sci(v: f64) -> String {
     if v == 0.0 { "0".into() } else { format!("{v:.4e}") }
 }
