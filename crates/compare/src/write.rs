@@ -22,8 +22,13 @@ pub(crate) fn write_atomically(
         let why = format!("the folder {} does not exist", dir.display());
         return Err(CompareError::io(path, std::io::Error::new(std::io::ErrorKind::NotFound, why)));
     }
-    let tmp =
-        tempfile::Builder::new().prefix(".strahl-tmp-").tempfile_in(dir).map_err(|e| CompareError::io(path, e))?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".strahl-tmp-");
+    // A temporary file is private (0600); the file it becomes gets the
+    // permissions any new file gets (0666 less the umask), like render's images.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let tmp = builder.tempfile_in(dir).map_err(|e| CompareError::io(path, e))?;
     let mut writer = BufWriter::new(tmp.reopen().map_err(|e| CompareError::io(path, e))?);
     fill(&mut writer)?;
     writer.flush().map_err(|e| CompareError::io(path, e))?;
