@@ -152,7 +152,7 @@ fn position(e: f32, bottom: f32) -> f32 {
 
 /// A dark-to-bright ramp (black, purple, red, orange, pale yellow): brightness
 /// grows with the error, so it reads in greyscale too.
-fn colour_map(t: f32) -> [u8; 3] {
+pub(crate) fn colour_map(t: f32) -> [u8; 3] {
     const STOPS: [(f32, [f32; 3]); 8] = [
         (0.00, [0.0, 0.0, 4.0]),
         (0.15, [40.0, 11.0, 84.0]),

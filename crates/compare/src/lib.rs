@@ -2,7 +2,8 @@
 //!
 //! Reads linear images (EXR, PNG) and judges one against another: pixel error
 //! metrics, FLIP/HDR-FLIP, a least-squares scale fit that recognises unit
-//! mismatches, false-colour diff images, and the pass/fail rule of the project's
+//! mismatches, false-colour diff images, a self-contained HTML report to
+//! inspect a comparison in a browser, and the pass/fail rule of the project's
 //! reference cases (`shared/refcases/README.md`).
 //!
 //! Images are [`LinearImage`]s: linear light, row 0 on top. Errors name the file
@@ -35,6 +36,7 @@ mod read_exr;
 mod read_png;
 mod refcase;
 mod report;
+mod report_html;
 mod scale_fit;
 mod text;
 mod write;
@@ -57,6 +59,7 @@ pub use report::{
     CompareOptions, CompareReport, Comparison, Coverage, FlipSummary, ImageSummary, LdrFlipSummary, ScaleFit, compare,
     compare_files, compare_files_full, compare_files_with_images, compare_keeping_flip,
 };
+pub use report_html::{HtmlReportOptions, write_html_report};
 pub use scale_fit::{HINT_TOLERANCE, fit_scale, unit_hint};
 pub use strahl_image::{linear_to_srgb, srgb_to_linear};
 pub use text::{format_report, scale_fit_sentence};
