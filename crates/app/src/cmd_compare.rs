@@ -2,14 +2,18 @@
 //! (Mitsuba, POV-Ray, Blender or strahl itself) with the metrics of
 //! `strahl-compare`. Exit code 0: compared and no `--fail-above` bound
 //! exceeded; 1: a bound exceeded; errors (unreadable files, sizes that differ,
-//! bad arguments) are returned for `main` to report.
+//! bad arguments) are returned for `main` to report. `--diff` and `--report`
+//! write their files only once the comparison has succeeded.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use strahl_compare::{
-    Bound, CompareOptions, DiffOptions, FlipParams, compare_files_with_images, edge_band, format_report,
+    Bound, CompareOptions, DiffOptions, FlipParams, HtmlReportOptions, compare_files_full, edge_band, format_report,
+    write_html_report,
 };
+
+use crate::settings::{parent_dir, usage};
 
 /// Compare a render (TEST) with a reference image.
 #[derive(clap::Args, Debug, Clone)]
@@ -27,6 +31,13 @@ pub struct CompareArgs {
     /// |B| differences, 4 decades on a log scale, with a colour bar) to this PNG.
     #[arg(long, value_name = "FILE.png")]
     pub diff: Option<PathBuf>,
+
+    /// Write a self-contained HTML page (no network, opens offline) to inspect
+    /// the comparison: the metrics, and test, reference, |test − reference|
+    /// and the HDR-FLIP map with synchronised zoom and pan, exposure, a
+    /// test/reference flip and a readout of the pixel under the pointer.
+    #[arg(long, value_name = "FILE.html")]
+    pub report: Option<PathBuf>,
 
     /// Print every number as JSON instead of the text report.
     #[arg(long)]
@@ -82,23 +93,46 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         test_layer: args.test_layer.clone(),
         reference_layer: args.reference_layer.clone(),
     };
-    let (report, test, reference) = compare_files_with_images(&args.test, &args.reference, &options)?;
+    // A report that cannot be written is a mistake worth hearing before the work.
+    if let Some(path) = &args.report {
+        check_report_path(path)?;
+    }
+    let comparison = compare_files_full(&args.test, &args.reference, &options)?;
+    let (report, test, reference) = (&comparison.report, &comparison.test, &comparison.reference);
 
+    let diff = DiffOptions {
+        exposure: args.exposure.unwrap_or(0.0),
+        ignored: (args.ignore_edges > 0).then(|| edge_band(reference, args.ignore_edges)),
+    };
     if let Some(path) = &args.diff {
-        let diff = DiffOptions {
-            exposure: args.exposure.unwrap_or(0.0),
-            ignored: (args.ignore_edges > 0).then(|| edge_band(&reference, args.ignore_edges)),
-        };
-        strahl_compare::write_diff_png_with(&test, &reference, path, &diff)?;
+        strahl_compare::write_diff_png_with(test, reference, path, &diff)?;
+    }
+    if let Some(path) = &args.report {
+        write_html_report(path, &comparison, &HtmlReportOptions { diff })?;
     }
 
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        println!("{}", serde_json::to_string_pretty(report)?);
     } else {
-        print!("{}", format_report(&report));
+        print!("{}", format_report(report));
         if let Some(path) = &args.diff {
             println!("diff       {}", path.display());
         }
+        if let Some(path) = &args.report {
+            println!("report     {}", path.display());
+        }
     }
     Ok(if report.passed { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// The report's folder must exist and the path must not be a folder.
+fn check_report_path(path: &Path) -> anyhow::Result<()> {
+    let dir = parent_dir(path);
+    if !dir.is_dir() {
+        return Err(usage(format!("{}: the report directory {} does not exist", path.display(), dir.display())));
+    }
+    if path.is_dir() {
+        return Err(usage(format!("{}: is a directory", path.display())));
+    }
+    Ok(())
 }
