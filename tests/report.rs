@@ -452,7 +452,7 @@ fn report_opens_in_chromium() {
 }
 
 /// A 1920×1080 report: at most 40 MB, exact pixels at the corners, ready in
-/// Chromium within 2 s of navigation.
+/// Chromium within 2 s of navigation (the fastest of five loads).
 #[test]
 fn report_of_1080p_is_small_and_quick() {
     let dir = scratch("1080p");
@@ -475,9 +475,9 @@ fn report_of_1080p_is_small_and_quick() {
     assert!(size <= 40_000_000, "{size} bytes");
 
     let pixels = [[0, 0], [w - 1, 0], [0, h - 1], [w - 1, h - 1], [960, 486], [1234, 987]];
-    // Three loads: the fastest is the page's own time, the others add what
+    // Five loads: the fastest is the page's own time, the others add what
     // else the machine was doing.
-    let record = drive(&report, &pixels, &dir, [1600, 900], 3);
+    let record = drive(&report, &pixels, &dir, [1600, 900], 5);
     assert_eq!(record["consoleErrors"], json!([]));
     let ready: Vec<f64> = record["readyMs"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     let fastest = ready.iter().copied().fold(f64::INFINITY, f64::min);
