@@ -11,11 +11,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import OpenEXR
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(ROOT / "tests"))
+from exr_rgba import read_exr  # noqa: E402,F401  (the tests import it from here)
 
 for var in ("STRAHL_BLENDER_ZIP", "BLENDER_USER_RESOURCES"):
     if not os.environ.get(var):
@@ -82,15 +83,6 @@ def scene(extension):
     sc.render.film_transparent = True
     sc.strahl.spp = 4
     return sc
-
-
-def read_exr(path):
-    """RGBA float32 (H, W, 4) of a single-layer EXR, with OpenEXR's own binding."""
-    with OpenEXR.File(str(path), separate_channels=True) as f:
-        (x0, y0), (x1, y1) = f.header()["dataWindow"]
-        w, h = x1 - x0 + 1, y1 - y0 + 1
-        ch = f.channels()
-        return np.stack([np.asarray(ch[c].pixels, dtype=np.float32).reshape(h, w) for c in "RGBA"], axis=-1)
 
 
 def bits(a):

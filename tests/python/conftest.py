@@ -1,11 +1,13 @@
 """Shared fixtures: the repository, the showcase scene and the CLI to compare with."""
 import os
+import sys
 import subprocess
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests"))
 SHOWCASE = ROOT / "scenes" / "showcase.gltf"
 
 

@@ -8,15 +8,7 @@ import pytest
 
 import strahl
 from conftest import SHOWCASE
-
-
-def read_exr(path):
-    """RGBA float32 (H, W, 4) with OpenEXR's own Python binding."""
-    with OpenEXR.File(str(path), separate_channels=True) as f:
-        (x0, y0), (x1, y1) = f.header()["dataWindow"]
-        w, h = x1 - x0 + 1, y1 - y0 + 1
-        ch = f.channels()
-        return np.stack([np.asarray(ch[c].pixels, dtype=np.float32).reshape(h, w) for c in "RGBA"], axis=-1)
+from exr_rgba import read_exr
 
 
 def assert_same_exr(py, cli):
