@@ -10,6 +10,7 @@ mod cmd_farm;
 mod cmd_info;
 mod cmd_merge;
 mod cmd_render;
+mod farm_plan;
 mod frames;
 mod image_args;
 mod interrupt;
@@ -23,7 +24,7 @@ mod tile;
 
 use std::process::ExitCode;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches, Parser};
 
 #[derive(Parser, Debug)]
 #[command(name = "strahl", version, about = "A Phong ray tracer for glTF 2.0 scenes, writing linear EXR and PNG")]
@@ -53,17 +54,15 @@ enum Command {
 
 fn main() -> ExitCode {
     install_panic_hook();
-    let cli = match Cli::try_parse() {
+    // Parsed once: farm reads the matches (which flags were given) too.
+    let matches = match Cli::command().try_get_matches() {
+        Ok(matches) => matches,
+        Err(e) => return parse_error(&e),
+    };
+    let cli = match Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
-        Err(e) if !e.use_stderr() => {
-            // --help and --version.
-            let _ = e.print();
-            return ExitCode::SUCCESS;
-        }
-        Err(e) => {
-            eprintln!("strahl: {}", one_line_usage(&e.to_string()));
-            return ExitCode::from(2);
-        }
+        // As try_parse would: the message formatted for this command.
+        Err(e) => return parse_error(&e.format(&mut Cli::command())),
     };
     let result = match &cli.command {
         Command::Render(args) => cmd_render::run(args),
@@ -71,7 +70,10 @@ fn main() -> ExitCode {
         Command::Compare(args) => cmd_compare::run(args),
         Command::Export(args) => cmd_export::run(args),
         Command::Merge(args) => cmd_merge::run(args),
-        Command::Farm(args) => cmd_farm::run(args),
+        Command::Farm(args) => {
+            let slurm = matches.subcommand_matches("farm").and_then(|farm| farm.subcommand_matches("slurm"));
+            cmd_farm::run(args, slurm)
+        }
     };
     match result {
         Ok(code) => code,
@@ -83,6 +85,16 @@ fn main() -> ExitCode {
             ExitCode::from(if usage { 2 } else { 1 })
         }
     }
+}
+
+/// --help and --version print and succeed; a usage error is one line, exit 2.
+fn parse_error(e: &clap::Error) -> ExitCode {
+    if !e.use_stderr() {
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    eprintln!("strahl: {}", one_line_usage(&e.to_string()));
+    ExitCode::from(2)
 }
 
 /// clap's message in one line: its first line, plus the indented lines

@@ -7,6 +7,9 @@ use std::time::Duration;
 
 use anyhow::{Context, anyhow, bail};
 
+use crate::farm_plan::{FarmPlan, merge_dependency};
+use crate::slurm_script::{path_text, shell_quote};
+
 /// How one job, or one task of an array job, ended.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct TaskEnd {
@@ -47,6 +50,71 @@ pub fn submit(script: &Path, options: &[String]) -> anyhow::Result<String> {
 /// Runs `scancel job`; errors are ignored (the job may be gone already).
 pub fn cancel(job: &str) {
     let _ = Command::new("scancel").arg(job).output();
+}
+
+/// The jobs of a submitted [`FarmPlan`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Submitted {
+    pub array: String,
+    /// The merge job (tiles), held by `afterok` on the array job.
+    pub merge: Option<String>,
+}
+
+/// Submits the plan's array script, then its merge script to run after
+/// every task succeeded; `on_job` gets each job id as soon as it is known
+/// (so a merge that sbatch refuses still leaves the array's id shown).
+pub fn submit_plan(plan: &FarmPlan, mut on_job: impl FnMut(&str)) -> anyhow::Result<Submitted> {
+    let array = submit(&plan.array.path, &[])?;
+    on_job(&array);
+    let merge = match &plan.merge {
+        Some(script) => {
+            let job = submit(&script.path, &merge_dependency(&array))?;
+            on_job(&job);
+            Some(job)
+        }
+        None => None,
+    };
+    Ok(Submitted { array, merge })
+}
+
+/// Waits for the jobs of `plan`: an error that names the failed tasks
+/// (cancelling the merge job, which could never run) or the merge's end;
+/// else the number of array tasks.
+pub fn wait_plan(plan: &FarmPlan, jobs: &Submitted) -> anyhow::Result<usize> {
+    let array_job = &jobs.array;
+    let tasks = wait(array_job)?;
+    let failed: Vec<&TaskEnd> = tasks.iter().filter(|t| !t.succeeded()).collect();
+    if !failed.is_empty() {
+        if let Some(j) = &jobs.merge {
+            cancel(j);
+        }
+        let indices: Vec<String> = failed.iter().map(|t| t.index.map_or("?".into(), |i| i.to_string())).collect();
+        let how: Vec<String> = failed
+            .iter()
+            .map(|t| format!("{} {} (exit {})", t.index.map_or("?".into(), |i| i.to_string()), t.state, t.exit_code))
+            .collect();
+        bail!(
+            "job {array_job}: {} of {} tasks failed: {}; logs {}; resubmit only those: sbatch --array={} {}",
+            failed.len(),
+            tasks.len(),
+            how.join(", "),
+            plan.out_dir.join(format!("{}-{array_job}_N.log", plan.stem)).display(),
+            indices.join(","),
+            shell_quote(path_text(&plan.array.path)?)
+        );
+    }
+    if let Some(j) = &jobs.merge {
+        let ends = wait(j)?;
+        if let Some(t) = ends.iter().find(|t| !t.succeeded()) {
+            bail!(
+                "merge job {j}: {} (exit {}); log {}",
+                t.state,
+                t.exit_code,
+                plan.out_dir.join(format!("{}-merge-{j}.log", plan.stem)).display()
+            );
+        }
+    }
+    Ok(tasks.len())
 }
 
 /// States in which a job or task has not ended yet.
