@@ -18,11 +18,13 @@
 //!
 //! ```
 //! use std::sync::atomic::AtomicBool;
-//! use strahl_scene::{Scene, SceneParts};
+//! use strahl_scene::{Scene, SceneParts, automatic_camera};
 //! use strahl_shade::{Pass, Prepared, RenderOptions, RenderRequest, render};
 //!
-//! // An empty scene: every ray misses and returns the background.
-//! let scene = Scene::try_new(SceneParts::default()).unwrap();
+//! // A scene with a camera and nothing else: every ray misses and returns
+//! // the background.
+//! let parts = SceneParts { cameras: vec![automatic_camera(None)], ..SceneParts::default() };
+//! let scene = Scene::try_new(parts).unwrap();
 //! let prepared = Prepared::new(scene);
 //! let options = RenderOptions {
 //!     width: Some(4),
