@@ -10,7 +10,7 @@
 use glam::Vec3;
 use strahl_accel::{Hit, Ray};
 
-use crate::render::{CHUNK_RAYS, LightTerm, PixelSum, Renderer, RowOut, Surface, add_scaled, average_into, modulate};
+use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, Surface, add_scaled, average_into, modulate};
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows
 /// past [`CHUNK_RAYS`] entries (times the pass channels, for the passes).
@@ -21,11 +21,13 @@ pub(crate) struct PacketScratch {
     /// Per hit, in ray order: the surface and its color so far.
     surfaces: Vec<Surface>,
     colors: Vec<Vec3>,
-    /// One light's shadow rays: ray, limit, term, surface index.
+    /// One light's shadow rays: ray, limit, contribution, surface index;
+    /// with passes, also the direction to the light and f_att.
     shadow: Vec<Ray>,
     t_max: Vec<f32>,
     blocked: Vec<bool>,
-    terms: Vec<(LightTerm, u32)>,
+    terms: Vec<(Vec3, u32)>,
+    pass_terms: Vec<(Vec3, f32)>,
     /// Per hit, its pass vector; and one pixel's running sum.
     passes: Vec<f32>,
     pixel_passes: Vec<f32>,
@@ -42,7 +44,8 @@ impl PacketScratch {
                 + size_of::<Ray>()
                 + size_of::<f32>()
                 + size_of::<bool>()
-                + size_of::<(LightTerm, u32)>()
+                + size_of::<(Vec3, u32)>()
+                + size_of::<(Vec3, f32)>()
                 + pass_channels * size_of::<f32>())
             + pass_channels * size_of::<f32>()) as u64
     }
@@ -83,25 +86,30 @@ impl Renderer<'_> {
                 sc.shadow.clear();
                 sc.t_max.clear();
                 sc.terms.clear();
+                sc.pass_terms.clear();
                 for (i, s) in sc.surfaces.iter().enumerate() {
                     if let Some(term) = self.light_term(s, light) {
                         sc.shadow.push(term.shadow_ray);
                         sc.t_max.push(term.t_max);
-                        sc.terms.push((term, i as u32));
+                        sc.terms.push((term.color, i as u32));
+                        if c > 0 {
+                            sc.pass_terms.push((term.l, term.f));
+                        }
                     }
                 }
                 *shadow_rays += sc.shadow.len() as u64;
                 sc.blocked.resize(sc.shadow.len(), false);
                 self.bvh.world().occluded_coherent(&sc.shadow, &sc.t_max, &mut sc.blocked);
-                for (&(term, i), &blocked) in sc.terms.iter().zip(&sc.blocked) {
+                for (k, (&(color, i), &blocked)) in sc.terms.iter().zip(&sc.blocked).enumerate() {
                     let i = i as usize;
                     if !blocked {
-                        sc.colors[i] += term.color;
+                        sc.colors[i] += color;
                     }
                     if c > 0 {
                         let s = &sc.surfaces[i];
                         let mut passes = self.hit_passes(&mut sc.passes[i * c..(i + 1) * c]);
-                        self.light_passes(&mut passes, index, s, light, &term, if blocked { 0.0 } else { 1.0 });
+                        let transmit = if blocked { 0.0 } else { 1.0 };
+                        self.light_passes(&mut passes, index, s, light, sc.pass_terms[k], transmit);
                     }
                 }
             }

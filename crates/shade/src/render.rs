@@ -405,7 +405,7 @@ impl<'a> Renderer<'a> {
                 color += if transmit == 1.0 { term.color } else { transmit * term.color };
             }
             if let Some(p) = passes.as_mut() {
-                self.light_passes(p, index, &s, light, &term, transmit);
+                self.light_passes(p, index, &s, light, (term.l, term.f), transmit);
             }
         }
         let (texture, emission) = self.texture_and_emission(&s);
@@ -437,11 +437,11 @@ impl<'a> Renderer<'a> {
         index: usize,
         s: &Surface,
         light: &Lightsource,
-        term: &LightTerm,
+        (l, f): (Vec3, f32),
         transmit: f32,
     ) {
-        let (diffuse, specular) = phong_parts(s.n, term.l, s.a, light, &s.phong);
-        let (diffuse, specular) = (term.f * diffuse, term.f * specular.unwrap_or(Vec3::ZERO));
+        let (diffuse, specular) = phong_parts(s.n, l, s.a, light, &s.phong);
+        let (diffuse, specular) = (f * diffuse, f * specular.unwrap_or(Vec3::ZERO));
         if transmit > 0.0 {
             passes.lit(index, transmit * diffuse, transmit * specular);
         }
