@@ -24,8 +24,10 @@
 //!   overflow).
 //! - Packet traversal (`packet/`): [`Bvh::closest_hits_coherent`] and
 //!   [`Bvh::occluded_coherent`] trace groups of 8 coherent rays through
-//!   the tree together (a whole-packet interval test, then the rays in
-//!   SIMD lanes), with answers bit-equal to the single-ray queries.
+//!   the tree together (rays prepared in SIMD lanes, a whole-packet
+//!   interval test, then the rays in SIMD lanes, at the leaves one
+//!   triangle against 8 rays), with answers bit-equal to the single-ray
+//!   queries.
 //! - Triangles are tested with the watertight test of Woop, Benthin and
 //!   Wald (JCGT 2013) (`watertight.rs`): a ray aimed at a shared edge or
 //!   vertex of a closed mesh always hits one of its triangles.

@@ -24,6 +24,8 @@ const INT_SCALE: f32 = 256.0;
 /// units near the origin): enough for points computed in `f32` from a hit
 /// (`origin + t·direction` or barycentric interpolation), and small enough
 /// not to jump over real geometry further away than that.
+#[inline]
+#[must_use]
 pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
     let n = n.normalize_or_zero();
     if n == Vec3::ZERO || !p.is_finite() {

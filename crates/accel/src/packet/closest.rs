@@ -3,15 +3,18 @@
 //! A stack entry is a node, the rays that entered it and the smallest of
 //! their entry distances. At a node: the whole-packet interval test first
 //! (most children are missed by every ray and cost nothing more), then
-//! each remaining child against every ray of the entry; leaf triangles are
-//! tested per ray with that ray's own kernel test; inner children are
+//! each remaining child against every ray of the entry; each leaf
+//! triangle is tested against all the rays that reached it at once
+//! ([`PacketKernel::triangle`]: one triangle, 8 rays in SIMD lanes, each
+//! with its own steps), in slot order; inner children are
 //! pushed nearest last. A popped entry drops the rays whose best hit is
 //! already nearer than the entry distance; one ray left continues alone
 //! (the single-ray walk of that subtree).
 //!
 //! Every ray's answer is the one of its single query: the box tests can
 //! only keep more than the single walk keeps, the triangle tests are the
-//! same calls, and [`nearer`] does not depend on the order of the visits.
+//! same steps per ray, and [`nearer`] does not depend on the order of the
+//! visits.
 use super::prep::{Lanes8, PacketPrep, WIDTH};
 use super::{Entry, PacketKernel};
 use crate::layout::LANES;
@@ -51,7 +54,7 @@ pub(crate) fn closest_packet<K: PacketKernel>(
         }
         if rays.count_ones() == 1 {
             let r = rays.trailing_zeros() as usize;
-            best[r] = closest_below(k, tree, e.node, &p.rays[r], limit[r], best[r], single);
+            best[r] = closest_below(k, tree, e.node, &p.ray(r), limit[r], best[r], single);
             if let Some((_, h)) = best[r] {
                 limit[r] = h.t;
                 grown.0[r] = h.t * TMAX_GROW;
@@ -65,30 +68,34 @@ pub(crate) fn closest_packet<K: PacketKernel>(
         }
         let (hit, near) = k.lanes(node, p, children, rays, &grown);
 
-        // Leaves: each ray's triangle slots, then its block tests.
-        let mut slots = [0u32; WIDTH];
+        // Leaves: per triangle slot the rays whose test accepted its child,
+        // then each triangle against all of them at once, in slot order.
+        let mut slot_rays = [0u8; 24];
+        let mut slots = 0u32;
         for_each_bit(children & !node.imask, |c| {
-            let bits = node.child_bits(c);
-            for_each_bit(hit[c], |r| slots[r] |= bits);
-        });
-        for_each_bit(rays, |r| {
-            let mut slot_mask = slots[r];
-            while slot_mask != 0 {
-                let block = slot_mask.trailing_zeros() / LANES as u32;
-                let shift = block * LANES as u32;
-                let lanes = (slot_mask >> shift) & ((1 << LANES) - 1);
-                slot_mask &= !(((1 << LANES) - 1) << shift);
-                let block = (node.slot_base / LANES as u32 + block) as usize;
-                let lim = block_limit(limit[r], &best[r]);
-                if let Some((lane, h)) = k.closest(&tree.blocks[block], lanes, &p.rays[r], lim)
-                    && nearer(h.t, block * LANES + lane, &best[r])
-                {
-                    best[r] = Some((block * LANES + lane, h));
-                    limit[r] = h.t;
-                    grown.0[r] = h.t * TMAX_GROW;
-                }
+            if hit[c] != 0 {
+                let bits = node.child_bits(c);
+                slots |= bits;
+                for_each_slot(bits, |s| slot_rays[s] |= hit[c]);
             }
         });
+        if slots != 0 {
+            let mut lim = Lanes8(std::array::from_fn(|r| block_limit(limit[r], &best[r])));
+            for_each_slot(slots, |s| {
+                let slot = node.slot_base as usize + s;
+                let (block, lane) = (slot / LANES, slot % LANES);
+                let h = k.triangle(&tree.blocks[block], lane, p, slot_rays[s], &lim);
+                for_each_bit(h.mask, |r| {
+                    let t = h.t.0[r];
+                    if nearer(t, slot, &best[r]) {
+                        best[r] = Some((slot, LaneHit { t, u: h.u.0[r], v: h.v.0[r] }));
+                        limit[r] = t;
+                        grown.0[r] = t * TMAX_GROW;
+                        lim.0[r] = block_limit(t, &best[r]);
+                    }
+                });
+            });
+        }
 
         // Inner children, farthest pushed first so the nearest is next.
         let mut kids = [(0.0f32, 0u32, 0u8); 8];
@@ -115,6 +122,17 @@ pub(crate) fn closest_packet<K: PacketKernel>(
         }
     }
     best
+}
+
+/// Calls `f` with the index of each set bit of a node's slot mask (the
+/// low 24 bits), lowest first.
+#[inline(always)]
+pub(crate) fn for_each_slot(bits: u32, mut f: impl FnMut(usize)) {
+    let mut b = bits & 0x00ff_ffff;
+    while b != 0 {
+        f(b.trailing_zeros() as usize);
+        b &= b - 1;
+    }
 }
 
 /// Calls `f` with the index of each set bit of `bits`, lowest first.

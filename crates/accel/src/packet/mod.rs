@@ -1,19 +1,24 @@
 //! Packet traversal: up to 8 coherent rays (a pixel's samples, neighbouring
 //! pixels, shadow rays toward one light) walk the 8-wide tree together.
 //!
-//! - `prep.rs`: the packet's rays prepared once, per ray and per axis.
+//! - `prep.rs`: the packet's rays prepared once, struct of arrays (one
+//!   lane per ray; no per-ray struct unless a ray goes on alone), with
+//!   the per-axis bounds of the interval test; `prep_x86.rs` computes all
+//!   8 lanes at once with AVX2.
 //! - `closest.rs`, `occluded.rs`: the two walks, generic over the kernel.
 //! - `portable.rs`, `simd_x86.rs`: the packet box tests — a whole-packet
 //!   interval test of the 8 children, then each surviving child against
-//!   the rays in the lanes.
+//!   the rays in the lanes — and the leaf test: one triangle against all
+//!   the rays that reached it, 8 rays in the lanes (AVX2, when the rays
+//!   share their axis permutation; else ray by ray).
 //!
 //! ## Same answers as single rays
 //! Each ray's answer (closest hit `t`, triangle and barycentrics; shadow
 //! decision) is bit for bit the one [`Bvh::closest_hit`] / [`Bvh::occluded`]
 //! give, for both kernels:
-//! - triangles are tested with the same kernel call on the ray's own
-//!   [`RayPrep`](crate::watertight::RayPrep) (same origin, same watertight
-//!   steps, same limits);
+//! - a ray's triangle test repeats the steps of its single-ray test
+//!   (`watertight::intersect_lane`) in its lane, with the same terms of
+//!   its [`RayPrep`](crate::watertight::RayPrep) and the same limits;
 //! - a ray's lane box test repeats its single-ray test's operations in the
 //!   same order, so it accepts exactly the same children;
 //! - the interval test only skips children that no ray's lane test would
@@ -32,6 +37,7 @@ use std::cell::RefCell;
 use std::mem::MaybeUninit;
 
 use crate::build::Kernel as Choice;
+use crate::layout::TriBlock;
 use crate::node::Node;
 use crate::traverse::{self, Kernel, Portable, Stack};
 use crate::watertight::{LaneHit, RayPrep};
@@ -41,6 +47,8 @@ mod closest;
 mod occluded;
 mod portable;
 mod prep;
+#[cfg(target_arch = "x86_64")]
+mod prep_x86;
 #[cfg(target_arch = "x86_64")]
 mod simd_x86;
 #[cfg(test)]
@@ -57,13 +65,27 @@ pub(crate) struct Entry {
     pub dist: f32,
 }
 
-/// The packet box tests (see the module doc).
+/// One triangle's hits among a packet's rays: bit r of `mask` where ray r
+/// meets it with 0 < t < its limit, and per ray `t` and the barycentrics
+/// of v1 (`u`) and v2 (`v`), as `watertight::intersect_lane` gives them.
+pub(crate) struct RayHits {
+    pub mask: u8,
+    pub t: Lanes8,
+    pub u: Lanes8,
+    pub v: Lanes8,
+}
+
+/// The packet box and triangle tests (see the module doc).
 pub(crate) trait PacketKernel: Kernel {
     /// Children (bit c) that some ray may meet within `t_max_ub`.
     fn cull(self, node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8;
     /// Per child in `children`: the rays of `rays` that meet it within
     /// their own `t_max`, and the smallest entry distance among those.
     fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]);
+    /// Triangle `lane` of `block` against the rays of `rays`, ray r with
+    /// the limit `t_max[r]`: each ray's answer bit for bit its own
+    /// triangle test's.
+    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits;
 }
 
 impl PacketKernel for Portable {
@@ -74,6 +96,10 @@ impl PacketKernel for Portable {
     #[inline(always)]
     fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
         portable::lanes(node, p, children, rays, t_max)
+    }
+    #[inline(always)]
+    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits {
+        portable::triangle(block, lane, p, rays, t_max)
     }
 }
 
@@ -103,9 +129,10 @@ impl Bvh {
             return self.closest_hits(rays, t_max, out);
         }
         self.with_packet_stacks(|stack, single| {
+            let mut p = PacketPrep::blank();
             for (group, found) in rays.chunks(WIDTH).zip(out.chunks_mut(WIDTH)) {
-                let p = match PacketPrep::new(group, self.corners) {
-                    Ok(p) => p,
+                match p.fill(group, self.corners, self.kernel) {
+                    Ok(()) => {}
                     Err(NoPacket::Empty) => {
                         found.fill(None);
                         continue;
@@ -145,9 +172,10 @@ impl Bvh {
             return;
         }
         self.with_packet_stacks(|stack, single| {
+            let mut p = PacketPrep::blank();
             for ((group, limits), found) in rays.chunks(WIDTH).zip(t_max.chunks(WIDTH)).zip(out.chunks_mut(WIDTH)) {
-                let p = match PacketPrep::new(group, self.corners) {
-                    Ok(p) => p,
+                match p.fill(group, self.corners, self.kernel) {
+                    Ok(()) => {}
                     Err(NoPacket::Empty) => {
                         found.fill(false);
                         continue;

@@ -4,9 +4,10 @@
 //! continues alone (the single-ray walk of that subtree).
 //!
 //! Each ray's answer is its single query's: the box tests keep at least
-//! what the single walk keeps, and the triangle tests are the same calls
-//! with the same limit.
-use super::closest::for_each_bit;
+//! what the single walk keeps, and each triangle is tested against the
+//! packet's rays with each ray's own steps and limit
+//! ([`PacketKernel::triangle`]).
+use super::closest::{for_each_bit, for_each_slot};
 use super::prep::{Lanes8, PacketPrep, WIDTH};
 use super::{Entry, PacketKernel};
 use crate::layout::LANES;
@@ -33,6 +34,7 @@ pub(crate) fn occluded_packet<K: PacketKernel>(
         return 0;
     }
     let grown = Lanes8(t_max.map(|t| t * TMAX_GROW));
+    let limits = Lanes8(*t_max);
     let mut blocked = 0u8;
     stack.push(Entry { node: 0, rays: live, dist: 0.0 });
     while let Some(e) = stack.pop() {
@@ -42,7 +44,7 @@ pub(crate) fn occluded_packet<K: PacketKernel>(
         }
         if rays.count_ones() == 1 {
             let r = rays.trailing_zeros() as usize;
-            if occluded_below(k, tree, e.node, &p.rays[r], t_max[r], single) {
+            if occluded_below(k, tree, e.node, &p.ray(r), t_max[r], single) {
                 blocked |= 1 << r;
             }
             continue;
@@ -55,25 +57,31 @@ pub(crate) fn occluded_packet<K: PacketKernel>(
             continue;
         }
         let (hit, near) = k.lanes(node, p, children, rays, &grown);
-        let mut slots = [0u32; WIDTH];
+        // Leaves: each triangle against all the rays whose test accepted
+        // its child and that are not blocked yet.
+        let mut slot_rays = [0u8; 24];
+        let mut slots = 0u32;
         for_each_bit(children & !node.imask, |c| {
-            let bits = node.child_bits(c);
-            for_each_bit(hit[c], |r| slots[r] |= bits);
-        });
-        for_each_bit(rays, |r| {
-            let mut slot_mask = slots[r];
-            while slot_mask != 0 {
-                let block = slot_mask.trailing_zeros() / LANES as u32;
-                let shift = block * LANES as u32;
-                let lanes = (slot_mask >> shift) & ((1 << LANES) - 1);
-                slot_mask &= !(((1 << LANES) - 1) << shift);
-                let block = (node.slot_base / LANES as u32 + block) as usize;
-                if k.any(&tree.blocks[block], lanes, &p.rays[r], t_max[r]) {
-                    blocked |= 1 << r;
-                    break;
-                }
+            if hit[c] != 0 {
+                let bits = node.child_bits(c);
+                slots |= bits;
+                for_each_slot(bits, |s| slot_rays[s] |= hit[c]);
             }
         });
+        let mut left = slots & 0x00ff_ffff;
+        while left != 0 {
+            let s = left.trailing_zeros() as usize;
+            left &= left - 1;
+            let rays = slot_rays[s] & !blocked;
+            if rays == 0 {
+                continue;
+            }
+            let slot = node.slot_base as usize + s;
+            blocked |= k.triangle(&tree.blocks[slot / LANES], slot % LANES, p, rays, &limits).mask;
+            if blocked == live {
+                break;
+            }
+        }
         if blocked == live {
             break;
         }

@@ -1,8 +1,12 @@
 //! The packet box tests in plain Rust, with the roundings of
 //! `Node::intersect` (a multiply, then an add), so a ray's lane gives the
 //! answer its single-ray test gives.
+use super::RayHits;
+use super::closest::for_each_bit;
 use super::prep::{Lanes8, PacketPrep, WIDTH};
+use crate::layout::TriBlock;
 use crate::node::{Node, T_SLACK};
+use crate::watertight::intersect_lane;
 
 /// The whole-packet interval test: the children (bit c) that some ray of
 /// `p` may meet with `t ≤ t_max_ub` (the largest of the rays' enlarged
@@ -86,4 +90,19 @@ pub(crate) fn lanes(node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: 
         }
     }
     (hit, near)
+}
+
+/// One triangle against the rays one by one, each through its own
+/// `RayPrep` (the AVX2 kernel's answer for rays of different
+/// permutations, too).
+#[inline(always)]
+pub(crate) fn triangle(block: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits {
+    let mut out = RayHits { mask: 0, t: Lanes8::default(), u: Lanes8::default(), v: Lanes8::default() };
+    for_each_bit(rays, |r| {
+        if let Some(h) = intersect_lane(block, lane, &p.ray(r), t_max.0[r]) {
+            out.mask |= 1 << r;
+            (out.t.0[r], out.u.0[r], out.v.0[r]) = (h.t, h.u, h.v);
+        }
+    });
+    out
 }

@@ -1,12 +1,12 @@
-//! A packet of up to 8 rays, prepared once: each ray's own [`RayPrep`]
-//! (for the triangle tests, exactly as a single query makes it), the same
-//! terms regrouped by axis with one lane per ray (for the box tests of all
-//! rays at once), and per axis their smallest and largest values (for the
+//! A packet of up to 8 rays, prepared once: each ray's [`RayPrep`] terms
+//! (exactly as a single query makes them) regrouped by axis with one lane
+//! per ray (for the box and triangle tests of all rays at once), and per axis their smallest and largest values (for the
 //! whole-packet interval test).
 use glam::Vec3;
 
 use crate::Ray;
-use crate::watertight::RayPrep;
+use crate::build::Kernel as Choice;
+use crate::watertight::{Lanes4, RayPrep};
 
 /// Rays per packet (one AVX2 register of `f32`).
 pub(crate) const WIDTH: usize = 8;
@@ -21,11 +21,14 @@ pub(crate) struct Lanes8(pub [f32; WIDTH]);
 /// at most 2^60 keep `q·s` finite and `p·(1/d) + c` NaN-free (an infinite
 /// `p·(1/d)` plus a finite `c` stays infinite), so the interval bounds
 /// below hold (`Bvh::packets_ok` checks the spacing once per tree).
-const TERM_LIMIT: f32 = (1u64 << 60) as f32;
+pub(crate) const TERM_LIMIT: f32 = (1u64 << 60) as f32;
 
-/// A prepared packet; lanes not in `valid` hold copies of a valid lane.
+/// A prepared packet, one ray per lane (struct of arrays: no per-ray
+/// struct is built unless a ray goes on alone, [`PacketPrep::ray`]);
+/// lanes not in `valid` hold copies of a valid lane.
 pub(crate) struct PacketPrep {
-    pub rays: [RayPrep; WIDTH],
+    /// Per ray, its axis permutation (`RayPrep::k`).
+    pub ks: [[u8; 3]; WIDTH],
     /// Lanes holding a ray that can hit something.
     pub valid: u8,
     /// Per world axis, one lane per ray: `RayPrep::inv`, `lo4`, `hi4`.
@@ -42,6 +45,15 @@ pub(crate) struct PacketPrep {
     /// direction signs agree).
     pub near: [u8; 3],
     pub far: [u8; 3],
+    /// For the triangle tests of all rays at once: per world axis the
+    /// rays' origins, and their shear constants (`RayPrep::shear`), one
+    /// lane per ray; `k` is the first valid ray's axis permutation and
+    /// `shared_k` whether every ray has it (else the rays are tested one by
+    /// one).
+    pub org: [Lanes8; 3],
+    pub shear: [Lanes8; 3],
+    pub k: [u8; 3],
+    pub shared_k: bool,
 }
 
 /// Why a group of rays is not traced as a packet.
@@ -54,9 +66,70 @@ pub(crate) enum NoPacket {
 }
 
 impl PacketPrep {
+    /// A packet with no valid lane, to be filled by [`PacketPrep::fill`].
+    pub fn blank() -> PacketPrep {
+        PacketPrep {
+            ks: [[0, 1, 2]; WIDTH],
+            valid: 0,
+            inv: [Lanes8::default(); 3],
+            lo: [Lanes8::default(); 3],
+            hi: [Lanes8::default(); 3],
+            inv_min: [0.0; 4],
+            inv_max: [0.0; 4],
+            lo_min: [0.0; 4],
+            hi_max: [0.0; 4],
+            near: [0, 2, 4],
+            far: [1, 3, 5],
+            org: [Lanes8::default(); 3],
+            shear: [Lanes8::default(); 3],
+            k: [0, 1, 2],
+            shared_k: true,
+        }
+    }
+
+    /// Ray `r`'s own [`RayPrep`], bit for bit the one its single query
+    /// makes (for a ray that goes on alone).
+    #[inline]
+    pub fn ray(&self, r: usize) -> RayPrep {
+        let lane = |l: &[Lanes8; 3]| Lanes4([l[0].0[r], l[1].0[r], l[2].0[r], 0.0]);
+        let inv = [self.inv[0].0[r], self.inv[1].0[r], self.inv[2].0[r]];
+        RayPrep {
+            org: [self.org[0].0[r], self.org[1].0[r], self.org[2].0[r]],
+            inv4: Lanes4([inv[0], inv[1], inv[2], 0.0]),
+            lo4: lane(&self.lo),
+            hi4: lane(&self.hi),
+            k: self.ks[r],
+            shear: [self.shear[0].0[r], self.shear[1].0[r], self.shear[2].0[r]],
+            inv,
+            near: self.near,
+            far: self.far,
+        }
+    }
+
     /// Prepares `rays` (at most [`WIDTH`]); lanes past its end, and rays
     /// that can hit nothing (see [`RayPrep::new`]), are masked off.
+    #[cfg(test)]
     pub fn new(rays: &[Ray], corners: (Vec3, Vec3)) -> Result<PacketPrep, NoPacket> {
+        let mut p = PacketPrep::blank();
+        p.fill_portable(rays, corners)?;
+        Ok(p)
+    }
+
+    /// Prepares `rays` (at most [`WIDTH`]) into `self`, as
+    /// [`PacketPrep::new`] would make it, with `kernel`'s instructions (the
+    /// terms are the same bits either way). On `Err`, `self` holds no
+    /// packet to trace.
+    #[inline]
+    pub fn fill(&mut self, rays: &[Ray], corners: (Vec3, Vec3), kernel: Choice) -> Result<(), NoPacket> {
+        match kernel {
+            Choice::Portable => self.fill_portable(rays, corners),
+            #[cfg(target_arch = "x86_64")]
+            Choice::Avx2(k) => k.fill_packet(self, rays, corners),
+        }
+    }
+
+    /// [`PacketPrep::fill`] one ray at a time, through [`RayPrep::new`].
+    pub fn fill_portable(&mut self, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
         debug_assert!(rays.len() <= WIDTH);
         let preps: [Option<RayPrep>; WIDTH] =
             std::array::from_fn(|i| rays.get(i).and_then(|r| RayPrep::new(r.origin, r.direction, corners)));
@@ -64,29 +137,29 @@ impl PacketPrep {
             return Err(NoPacket::Empty);
         };
         let mut valid = 0u8;
-        let mut p = PacketPrep {
-            rays: [first; WIDTH],
-            valid: 0,
-            inv: [Lanes8::default(); 3],
-            lo: [Lanes8::default(); 3],
-            hi: [Lanes8::default(); 3],
-            inv_min: [f32::INFINITY; 4],
-            inv_max: [f32::NEG_INFINITY; 4],
-            lo_min: [f32::INFINITY; 4],
-            hi_max: [f32::NEG_INFINITY; 4],
-            near: first.near,
-            far: first.far,
-        };
+        let p = self;
+        p.inv_min = [f32::INFINITY; 4];
+        p.inv_max = [f32::NEG_INFINITY; 4];
+        p.lo_min = [f32::INFINITY; 4];
+        p.hi_max = [f32::NEG_INFINITY; 4];
+        p.near = first.near;
+        p.far = first.far;
+        p.k = first.k;
+        p.shared_k = true;
         for (i, prep) in preps.iter().enumerate() {
-            if let Some(r) = prep {
-                if r.near != first.near {
+            let mut r = &first;
+            if let Some(own) = prep {
+                if own.near != first.near {
                     return Err(NoPacket::Incoherent);
                 }
-                p.rays[i] = *r;
+                r = own;
                 valid |= 1 << i;
             }
-            let r = &p.rays[i];
+            p.ks[i] = r.k;
+            p.shared_k &= r.k == first.k;
             for a in 0..3 {
+                p.org[a].0[i] = r.org[a];
+                p.shear[a].0[i] = r.shear[a];
                 let (inv, lo, hi) = (r.inv[a], r.lo4.0[a], r.hi4.0[a]);
                 // `!(x < limit)` also refuses NaN.
                 if !(inv.abs() < TERM_LIMIT && lo.abs() < TERM_LIMIT && hi.abs() < TERM_LIMIT) {
@@ -105,7 +178,7 @@ impl PacketPrep {
             v[3] = 0.0;
         }
         p.valid = valid;
-        Ok(p)
+        Ok(())
     }
 }
 

@@ -6,11 +6,12 @@
 use std::arch::x86_64::*;
 
 use super::prep::{Lanes8, PacketPrep};
-use super::{Entry, PacketKernel, closest, occluded};
+use super::{Entry, PacketKernel, RayHits, closest, occluded, portable};
+use crate::layout::TriBlock;
 use crate::node::{Node, T_SLACK};
 use crate::simd_x86::Avx2;
 use crate::traverse::{Stack, Tree};
-use crate::watertight::LaneHit;
+use crate::watertight::{LaneHit, edge_functions_f64};
 
 impl PacketKernel for Avx2 {
     #[inline(always)]
@@ -22,6 +23,14 @@ impl PacketKernel for Avx2 {
     fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
         // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { lanes_avx2(node, p, children, rays, t_max) }
+    }
+    #[inline(always)]
+    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits {
+        if !p.shared_k {
+            return portable::triangle(block, lane, p, rays, t_max);
+        }
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { triangle_avx2(block, lane, p, rays, t_max) }
     }
 }
 
@@ -171,5 +180,79 @@ unsafe fn lanes_avx2(n: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &L
             }
         }
         (hit, near)
+    }
+}
+
+/// `watertight::intersect_lane` of one triangle for the 8 rays in the
+/// lanes, all with the permutation `p.k`: the same steps in the same
+/// order (no fused multiply-add), so each lane's answer is its ray's.
+/// (`target_feature` rather than `inline(always)`: its closures then
+/// compile with AVX2 too, and it still inlines into the traversals.)
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn triangle_avx2(b: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits {
+    // SAFETY: AVX2/FMA per the contract of `planes`; the aligned loads
+    // read `Lanes8` values (`align(32)`), the stores write local arrays of
+    // 8 floats.
+    unsafe {
+        let [kx, ky, kz] = p.k.map(usize::from);
+        let ld = |l: &Lanes8| _mm256_load_ps(l.0.as_ptr());
+        let (ox, oy, oz) = (ld(&p.org[kx]), ld(&p.org[ky]), ld(&p.org[kz]));
+        let (sx, sy, sz) = (ld(&p.shear[0]), ld(&p.shear[1]), ld(&p.shear[2]));
+        let vtx = |v: usize| {
+            let az = _mm256_sub_ps(_mm256_set1_ps(b.v[v][kz][lane]), oz);
+            let ax = _mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(b.v[v][kx][lane]), ox), _mm256_mul_ps(sx, az));
+            let ay = _mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(b.v[v][ky][lane]), oy), _mm256_mul_ps(sy, az));
+            (ax, ay, az)
+        };
+        let (ax, ay, az) = vtx(0);
+        let (bx, by, bz) = vtx(1);
+        let (cx, cy, cz) = vtx(2);
+        let mut u = _mm256_sub_ps(_mm256_mul_ps(cx, by), _mm256_mul_ps(cy, bx));
+        let mut v = _mm256_sub_ps(_mm256_mul_ps(ax, cy), _mm256_mul_ps(ay, cx));
+        let mut w = _mm256_sub_ps(_mm256_mul_ps(bx, ay), _mm256_mul_ps(by, ax));
+
+        let zero = _mm256_setzero_ps();
+        let eq0 = |x: __m256| _mm256_cmp_ps::<_CMP_EQ_OQ>(x, zero);
+        let on_edge = _mm256_or_ps(_mm256_or_ps(eq0(u), eq0(v)), eq0(w));
+        let redo = (_mm256_movemask_ps(on_edge) as u32 as u8) & rays;
+        if redo != 0 {
+            let st = |x: __m256| {
+                let mut a = Lanes8::default();
+                _mm256_store_ps(a.0.as_mut_ptr(), x);
+                a
+            };
+            let (mut uu, mut vv, mut ww) = (st(u), st(v), st(w));
+            let (pax, pay, pbx, pby, pcx, pcy) = (st(ax), st(ay), st(bx), st(by), st(cx), st(cy));
+            super::closest::for_each_bit(redo, |l| {
+                let e = edge_functions_f64(pax.0[l], pay.0[l], pbx.0[l], pby.0[l], pcx.0[l], pcy.0[l]);
+                (uu.0[l], vv.0[l], ww.0[l]) = (e[0], e[1], e[2]);
+            });
+            (u, v, w) = (ld(&uu), ld(&vv), ld(&ww));
+        }
+        let lt0 = |x: __m256| _mm256_cmp_ps::<_CMP_LT_OQ>(x, zero);
+        let gt0 = |x: __m256| _mm256_cmp_ps::<_CMP_GT_OQ>(x, zero);
+        let neg = _mm256_or_ps(_mm256_or_ps(lt0(u), lt0(v)), lt0(w));
+        let pos = _mm256_or_ps(_mm256_or_ps(gt0(u), gt0(v)), gt0(w));
+        let inside = !(_mm256_movemask_ps(_mm256_and_ps(neg, pos)) as u32 as u8) & rays;
+        let mut out = RayHits { mask: 0, t: Lanes8::default(), u: Lanes8::default(), v: Lanes8::default() };
+        if inside == 0 {
+            return out;
+        }
+        let det = _mm256_add_ps(_mm256_add_ps(u, v), w);
+        let t_scaled = _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(u, _mm256_mul_ps(sz, az)), _mm256_mul_ps(v, _mm256_mul_ps(sz, bz))),
+            _mm256_mul_ps(w, _mm256_mul_ps(sz, cz)),
+        );
+        // det = 0 gives t = ±inf or NaN, which the range test rejects.
+        let t = _mm256_div_ps(t_scaled, det);
+        let in_range = _mm256_and_ps(gt0(t), _mm256_cmp_ps::<_CMP_LT_OQ>(t, ld(t_max)));
+        out.mask = (_mm256_movemask_ps(in_range) as u32 as u8) & inside;
+        if out.mask != 0 {
+            _mm256_store_ps(out.t.0.as_mut_ptr(), t);
+            _mm256_store_ps(out.u.0.as_mut_ptr(), _mm256_div_ps(v, det));
+            _mm256_store_ps(out.v.0.as_mut_ptr(), _mm256_div_ps(w, det));
+        }
+        out
     }
 }

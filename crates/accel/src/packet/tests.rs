@@ -219,7 +219,7 @@ fn check_lanes<K: PacketKernel>(k: K) {
                 if p.valid & (1 << r) == 0 {
                     continue;
                 }
-                let (bits, d) = k.node(&n, &p.rays[r], t_max.0[r]);
+                let (bits, d) = k.node(&n, &p.ray(r), t_max.0[r]);
                 let single = bits & n.child_bits(c) != 0;
                 assert_eq!(hit[c] & (1 << r) != 0, single, "child {c} ray {r}: {n:?}");
                 if single {
@@ -245,4 +245,98 @@ fn avx2_lane_and_interval_tests_agree_with_single_rays() {
     if let Some(k) = crate::simd_x86::Avx2::detect() {
         check_lanes(k);
     }
+}
+
+/// A packet's every field as bits (signed zeros told apart), for the
+/// kernel fills' comparison.
+fn prep_bits(p: &PacketPrep) -> Vec<u32> {
+    let mut v = vec![p.valid as u32];
+    for r in (0..WIDTH).map(|r| p.ray(r)) {
+        v.extend(
+            r.org
+                .iter()
+                .chain(&r.inv4.0)
+                .chain(&r.lo4.0)
+                .chain(&r.hi4.0)
+                .chain(&r.shear)
+                .chain(&r.inv)
+                .map(|x| x.to_bits()),
+        );
+        v.extend(r.k.iter().chain(&r.near).chain(&r.far).map(|&x| x as u32));
+    }
+    for l in p.inv.iter().chain(&p.lo).chain(&p.hi) {
+        v.extend(l.0.iter().map(|x| x.to_bits()));
+    }
+    // The interval bounds need only be equal as numbers (a bound of ±0 is
+    // the same bound).
+    for x in p.inv_min.iter().chain(&p.inv_max).chain(&p.lo_min).chain(&p.hi_max) {
+        v.push(if *x == 0.0 { 0 } else { x.to_bits() });
+    }
+    v.extend(p.near.iter().chain(&p.far).chain(&p.k).map(|&x| x as u32));
+    for l in p.org.iter().chain(&p.shear) {
+        v.extend(l.0.iter().map(|x| x.to_bits()));
+    }
+    v.push(p.shared_k as u32);
+    v
+}
+
+/// Rays whose components probe `RayPrep::new`'s branches: ties between
+/// the largest components, zero and tiny components, signed zeros,
+/// negative dominant axes, huge and non-finite values.
+fn awkward_rays(rng: &mut fastrand::Rng) -> Vec<Ray> {
+    let pick = |rng: &mut fastrand::Rng| -> f32 {
+        match rng.u32(0..12) {
+            0 => 0.0,
+            1 => -0.0,
+            2 => 1.0,
+            3 => -1.0,
+            4 => 1e-30,
+            5 => -3e-13,
+            6 => 1e30,
+            7 if rng.u32(0..8) == 0 => f32::NAN,
+            8 if rng.u32(0..8) == 0 => f32::INFINITY,
+            _ => rng.f32() * 4.0 - 2.0,
+        }
+    };
+    let base = Ray { origin: v3(rng, 20.0), direction: v3(rng, 2.0) };
+    (0..rng.usize(0..=WIDTH))
+        .map(|_| {
+            let mut r = base;
+            for a in 0..3 {
+                if rng.u32(0..3) == 0 {
+                    r.direction[a] = pick(rng);
+                }
+                if rng.u32(0..6) == 0 {
+                    r.origin[a] = pick(rng);
+                }
+            }
+            r
+        })
+        .collect()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx2_packet_fill_is_the_portable_one_bit_for_bit() {
+    let Some(k) = crate::simd_x86::Avx2::detect() else { return };
+    let mut rng = fastrand::Rng::with_seed(7);
+    let corners = (Vec3::new(-40.0, -30.0, -5.0), Vec3::new(35.0, 44.0, 9.0));
+    let (mut formed, mut empty, mut incoherent) = (0, 0, 0);
+    let mut groups: Vec<Vec<Ray>> = packets(&mut rng, 3000).into_iter().map(|(r, _)| r).collect();
+    groups.extend((0..20_000).map(|_| awkward_rays(&mut rng)));
+    for rays in &groups {
+        let (mut a, mut b) = (PacketPrep::blank(), PacketPrep::blank());
+        let ra = a.fill_portable(rays, corners);
+        let rb = k.fill_packet(&mut b, rays, corners);
+        match (ra, rb) {
+            (Ok(()), Ok(())) => {
+                formed += 1;
+                assert_eq!(prep_bits(&a), prep_bits(&b), "{rays:?}");
+            }
+            (Err(super::NoPacket::Empty), Err(super::NoPacket::Empty)) => empty += 1,
+            (Err(super::NoPacket::Incoherent), Err(super::NoPacket::Incoherent)) => incoherent += 1,
+            _ => panic!("the fills disagree on whether {rays:?} is a packet"),
+        }
+    }
+    assert!(formed > 3000 && empty > 100 && incoherent > 1000, "{formed} {empty} {incoherent}");
 }
