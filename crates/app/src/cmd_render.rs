@@ -157,7 +157,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
 
-    // The file is read once, however many frames are rendered.
+    // The file is read and parsed, and its images decoded, once, however
+    // many frames are rendered.
     let file = strahl_scene::SceneFile::read(&args.scene.scene_file)?;
     let mut options = args.scene.load_options();
     options.texcoord0 = args.passes().contains(&Pass::Uv);

@@ -144,7 +144,7 @@ fn textured_material_reads_its_bitmap_with_the_samplers_wrap_and_filter() {
         let mut m = matte(Vec3::splat(0.2));
         m.texture = Some(texture_ref(Sampler { wrap_s: wrap, wrap_t: wrap, mag_filter: filter }));
         let mut p = parts(vec![m], vec![]);
-        p.textures = vec![texture_2x2()];
+        p.textures = vec![texture_2x2().into()];
         let out = ok(p, MI, settings(4, 3, 1));
         let names: Vec<_> = out.files.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(names, ["out_tex0.exr", "out_mesh0.ply", "out.xml"]);

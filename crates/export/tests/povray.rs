@@ -164,7 +164,7 @@ fn textured_material_reads_its_baked_image_with_flipped_v() {
         let mut m = matte(Vec3::splat(0.5));
         m.texture = Some(texture_ref(Sampler { wrap_s: Wrap::Repeat, wrap_t: Wrap::Repeat, mag_filter: filter }));
         let mut p = parts(vec![m], vec![]);
-        p.textures = vec![texture_2x2()];
+        p.textures = vec![texture_2x2().into()];
         let out = ok(p, POV, settings(4, 3, 1));
         let names: Vec<_> = out.files.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(names, ["out_tex0.exr", "out.inc", "out.ini", "out.pov"]);

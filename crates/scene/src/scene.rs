@@ -1,3 +1,5 @@
+use std::sync::Arc;
+
 use glam::Vec3;
 
 use crate::{Camera, Instance, Lightsource, Material, Texture, Triangles};
@@ -26,7 +28,9 @@ pub struct SceneParts {
     pub meshes: Vec<Triangles>,
     pub instances: Vec<Instance>,
     pub materials: Vec<Material>,
-    pub textures: Vec<Texture>,
+    /// Decoded images, shared: the frames of an animation loaded from one
+    /// [`crate::SceneFile`] hold the same `Arc`s (decoded once).
+    pub textures: Vec<Arc<Texture>>,
     /// Every light, world space, including the headlight when one was added.
     pub lights: Vec<Lightsource>,
     /// Every camera, in depth-first node order; at least one.
@@ -149,7 +153,7 @@ impl Scene {
         &self.parts.materials
     }
 
-    pub fn textures(&self) -> &[Texture] {
+    pub fn textures(&self) -> &[Arc<Texture>] {
         &self.parts.textures
     }
 

@@ -126,3 +126,41 @@ fn broken_samplers_are_errors_that_name_them() {
     let e = g.load(&at(0.5)).unwrap_err().to_string();
     assert!(e.contains("animation 1 'back' sampler 0") && e.contains("decrease"), "{e}");
 }
+
+/// [`moving_camera`] with a textured material on its triangle.
+fn moving_textured_camera() -> Gltf {
+    let mut g = moving_camera("LINEAR");
+    let img = g.image_png(&common::png_rgb(2, 2, |x, y| [x as u8 * 100, y as u8 * 100, 9]));
+    let tex = g.texture(img, None);
+    let material = g.push("materials", json!({ "pbrMetallicRoughness": { "baseColorTexture": { "index": tex } } }));
+    let uv = g.vec2s(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+    g.json["meshes"][0]["primitives"][0]["material"] = json!(material);
+    g.json["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(uv);
+    g
+}
+
+#[test]
+fn a_scene_file_decodes_its_textures_once_for_every_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = moving_textured_camera();
+    for (name, bytes) in [("moving.glb", g.to_glb()), ("moving.gltf", g.to_gltf())] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let file = strahl_scene::SceneFile::read(&path).unwrap();
+        let frames: Vec<_> = [0.0, 0.5, 1.0].iter().map(|&t| file.load(&at(t)).unwrap()).collect();
+        for (frame, &t) in frames.iter().zip(&[0.0, 0.5, 1.0]) {
+            // Each frame is what a load of its own gives.
+            let alone = strahl_scene::load(&path, &at(t)).unwrap();
+            assert_eq!(frame.active_camera().position(), alone.active_camera().position(), "{name} at {t}");
+            assert_eq!(frame.positions(), alone.positions());
+            assert_eq!(frame.triangles().base_uvs, alone.triangles().base_uvs);
+            assert_eq!(frame.materials(), alone.materials());
+            assert_eq!(frame.textures(), alone.textures());
+            assert_eq!(frame.warnings(), alone.warnings());
+            // One decoded image, shared by every frame.
+            assert_eq!(frame.textures().len(), 1);
+            assert!(std::sync::Arc::ptr_eq(&frame.textures()[0], &frames[0].textures()[0]), "{name} at {t}");
+        }
+        assert_close!(frames[1].active_camera().position(), Vec3::new(5.0, 0.0, 5.0));
+    }
+}

@@ -177,7 +177,7 @@ fn mask_checker_holes_in_image_and_shadow() {
     mask.texture = Some(TextureRef { texture: 0, sampler, transform: Affine2::IDENTITY });
     let light_at = Vec3::new(0.3, 0.2, 4.0);
     let mut s = scene(vec![mask, matte(Vec3::X)], vec![light(light_at)]);
-    s.textures.push(checker);
+    s.textures.push(checker.into());
     let (mask_z, mask_half) = (2.0, 0.5);
     quad(&mut s, mask_z, mask_half, 0);
     quad(&mut s, 0.0, 3.0, 1);
@@ -237,7 +237,8 @@ fn unlit_is_base_color_times_texture_only() {
     let px = center(&s, Vec3::ZERO);
     assert_eq!(&px[..3], &[0.2, 0.4, 0.8]);
     // A texture and COLOR_0 multiply it (raw decode keeps 51/255 = 0.2).
-    s.textures.push(Texture { name: "t".into(), width: 1, height: 1, texels: vec![[51, 255, 255]], alpha: vec![] });
+    s.textures
+        .push(Texture { name: "t".into(), width: 1, height: 1, texels: vec![[51, 255, 255]], alpha: vec![] }.into());
     s.materials[0].texture = Some(TextureRef { texture: 0, sampler: Sampler::default(), transform: Affine2::IDENTITY });
     s.triangles.colors = vec![[Vec3::new(1.0, 0.5, 1.0); 3]; 2];
     let s = Scene::try_new(s).unwrap();

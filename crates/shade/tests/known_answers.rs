@@ -107,7 +107,7 @@ fn texture_multiplies_the_whole_color_specular_too() {
     let mut m = Material::phong_values("tex", Vec3::splat(0.1), Vec3::splat(0.2), Vec3::splat(0.3), 8.0);
     m.texture = Some(TextureRef { texture: 0, sampler: Sampler::default(), transform: Affine2::IDENTITY });
     let mut s = scene(vec![m], vec![light]);
-    s.textures.push(one_texel([255, 128, 0]));
+    s.textures.push(one_texel([255, 128, 0]).into());
     quad(&mut s, 0.0, 1.0, false, 0);
     let unmodulated = 0.1 + 0.2 + 0.3; // head on: n·l = 1, r·a = 1
     let px = center(&s);
@@ -127,13 +127,16 @@ fn texture_coordinates_are_interpolated_top_left_origin() {
     let sampler = Sampler { wrap_s: Wrap::Repeat, wrap_t: Wrap::Repeat, mag_filter: Filter::Nearest };
     m.texture = Some(TextureRef { texture: 0, sampler, transform: Affine2::from_translation(Vec2::splat(-0.1)) });
     let mut s = scene(vec![m], vec![light]);
-    s.textures.push(Texture {
-        name: "4".into(),
-        width: 2,
-        height: 2,
-        texels: vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]],
-        alpha: Vec::new(),
-    });
+    s.textures.push(
+        Texture {
+            name: "4".into(),
+            width: 2,
+            height: 2,
+            texels: vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]],
+            alpha: Vec::new(),
+        }
+        .into(),
+    );
     quad(&mut s, 0.0, 1.0, false, 0);
     // uv (0.4, 0.4) after the transform: the top-left texel, red.
     let px = center_pixel(&s, RenderSettings { texture_decode: TextureDecode::Raw, ..Default::default() });

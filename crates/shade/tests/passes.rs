@@ -86,7 +86,8 @@ fn textured_quad_modulates_the_lit_terms_not_the_emission() {
     m.texture = Some(TextureRef { texture: 0, sampler: Sampler::default(), transform: Affine2::IDENTITY });
     m.emissive = Vec3::new(0.0, 0.0, 0.5);
     let mut s = scene(vec![m], vec![light]);
-    s.textures.push(Texture { name: "t".into(), width: 1, height: 1, texels: vec![[255, 128, 0]], alpha: Vec::new() });
+    s.textures
+        .push(Texture { name: "t".into(), width: 1, height: 1, texels: vec![[255, 128, 0]], alpha: Vec::new() }.into());
     quad(&mut s, 0.0, 1.0, false, 0);
     let t = [1.0, 0.215_860_5, 0.0]; // sRGB 128 decoded
     let (film, pass) = passes_at_center(&s);

@@ -21,14 +21,17 @@ mod uri;
 mod walk;
 mod warnings;
 
-use std::path::Path;
+use std::borrow::Cow;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock};
 
 pub use budget::{BYTES_PER_INSTANCE, BYTES_PER_TRIANGLE, default_max_memory, human_bytes, parse_bytes};
 pub use camera::{AUTOMATIC_YFOV_DEGREES, automatic_camera};
 pub use source::{IGNORED_EXTENSIONS, SUPPORTED_EXTENSIONS};
 pub use textures::{MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, khr_texture_transform};
 
-use crate::{Instance, LightUnits, Lightsource, LoadError, Scene, SceneParts, SceneStats};
+use crate::{Instance, LightUnits, Lightsource, LoadError, Scene, SceneParts, SceneStats, Texture};
 use warnings::Warnings;
 
 /// What to load from a file.
@@ -87,25 +90,97 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<Scene, LoadError> {
     load_bytes(&bytes, path, base, options)
 }
 
-/// A scene file read into memory once, to load scenes from it several times
-/// (one per frame of an animation) without reading it again. External
-/// buffers and images are still read at each load.
+/// A scene file read, parsed and decoded once, to load scenes from it
+/// several times (one per frame of an animation): the JSON is parsed when
+/// it is read; the buffers are read and the images decoded at the first
+/// [`SceneFile::load`] and kept (for as long as the same
+/// [`LoadOptions::allow_paths`] are given). Every scene loaded from it
+/// holds the same decoded textures (the same `Arc`s), and is what [`load`]
+/// gives with the same options.
 pub struct SceneFile {
+    path: PathBuf,
     bytes: Vec<u8>,
-    path: std::path::PathBuf,
+    root: gltf::json::Root,
+    /// Where the GLB `BIN` chunk lies in `bytes`.
+    bin: Option<Range<usize>>,
+    /// The parse's warnings, given again with every scene.
+    parse_warnings: Warnings,
+    cache: Mutex<Option<FileCache>>,
 }
 
+/// What a [`SceneFile`] keeps from its first load.
+struct FileCache {
+    /// The `allow_paths` the buffers were read under.
+    allow_paths: Vec<PathBuf>,
+    buffers: Vec<StoredBuffer>,
+    textures: DecodedTextures,
+}
+
+/// A buffer of a [`SceneFile`]: a range of its bytes (the BIN chunk) or an
+/// external file's (or `data:` URI's) bytes.
+enum StoredBuffer {
+    Bin(Range<usize>),
+    Owned(Vec<u8>),
+}
+
+/// The decoded images of a file, one result per image slot, made once.
+type DecodedTextures = OnceLock<Vec<Result<Arc<Texture>, String>>>;
+
 impl SceneFile {
+    /// Reads and parses the file (an unreadable file or an invalid document
+    /// is the error [`load`] gives).
     pub fn read(path: &Path) -> Result<SceneFile, LoadError> {
         let bytes = std::fs::read(path).map_err(|error| LoadError::Io { path: path.to_owned(), error })?;
-        Ok(SceneFile { bytes, path: path.to_owned() })
+        let mut parse_warnings = Warnings::default();
+        let source = source::parse(&bytes, path, &mut parse_warnings)?;
+        let bin = source.bin.and_then(|b| range_in(&bytes, b));
+        let root = source.root;
+        Ok(SceneFile { path: path.to_owned(), bytes, root, bin, parse_warnings, cache: Mutex::new(None) })
     }
 
     /// The scene `options` selects, as [`load`] gives it.
     pub fn load(&self, options: &LoadOptions) -> Result<Scene, LoadError> {
+        let fail = |m: String| LoadError::invalid(&self.path, m);
         let base = self.path.parent().unwrap_or(Path::new("."));
-        load_bytes(&self.bytes, &self.path, base, options)
+        let files = uri::Files { base, allowed: &options.allow_paths };
+        // A poisoned lock only means an earlier load panicked: its cache is
+        // whole or absent, never half made.
+        let mut cache = self.cache.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if cache.as_ref().is_none_or(|c| c.allow_paths != options.allow_paths) {
+            let bin = self.bin.clone().map(|r| &self.bytes[r]);
+            let buffers = buffers::load(&self.root, bin, &files).map_err(fail)?;
+            let buffers = buffers
+                .into_iter()
+                .map(|b| match b {
+                    Cow::Borrowed(b) => match range_in(&self.bytes, b) {
+                        Some(r) => StoredBuffer::Bin(r),
+                        None => StoredBuffer::Owned(b.to_vec()),
+                    },
+                    Cow::Owned(v) => StoredBuffer::Owned(v),
+                })
+                .collect();
+            *cache =
+                Some(FileCache { allow_paths: options.allow_paths.clone(), buffers, textures: DecodedTextures::new() });
+        }
+        let Some(cache) = cache.as_ref() else { unreachable!("filled above") };
+        let buffers: Vec<Cow<'_, [u8]>> = cache
+            .buffers
+            .iter()
+            .map(|b| match b {
+                StoredBuffer::Bin(r) => Cow::Borrowed(&self.bytes[r.clone()]),
+                StoredBuffer::Owned(v) => Cow::Borrowed(v.as_slice()),
+            })
+            .collect();
+        let document = Document { root: &self.root, buffers: &buffers, path: &self.path, files };
+        build(&document, self.parse_warnings.clone(), options, &cache.textures)
     }
+}
+
+/// Where `part` (a slice of `whole`) lies in `whole`.
+fn range_in(whole: &[u8], part: &[u8]) -> Option<Range<usize>> {
+    let start = (part.as_ptr() as usize).checked_sub(whole.as_ptr() as usize)?;
+    let end = start.checked_add(part.len())?;
+    (end <= whole.len()).then_some(start..end)
 }
 
 /// Loads from the bytes of a `.gltf` or `.glb` file; `path` names it in
@@ -115,14 +190,35 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
     let fail = |m: String| LoadError::invalid(path, m);
     let mut warnings = Warnings::default();
     let source = source::parse(bytes, path, &mut warnings)?;
-    let root = &source.root;
     let files = uri::Files { base, allowed: &options.allow_paths };
-    let buffers = buffers::load(root, source.bin, &files).map_err(fail)?;
+    let buffers = buffers::load(&source.root, source.bin, &files).map_err(fail)?;
+    let document = Document { root: &source.root, buffers: &buffers, path, files };
+    build(&document, warnings, options, &DecodedTextures::new())
+}
 
+/// A parsed file with its buffers, ready to build scenes from.
+struct Document<'a> {
+    root: &'a gltf::json::Root,
+    buffers: &'a accessor::Buffers<'a>,
+    path: &'a Path,
+    files: uri::Files<'a>,
+}
+
+/// The scene `options` selects from `document`; `warnings` holds the
+/// parse's. The images are decoded into `images` unless it already holds
+/// them (they depend on the document only).
+fn build(
+    document: &Document<'_>,
+    mut warnings: Warnings,
+    options: &LoadOptions,
+    images: &DecodedTextures,
+) -> Result<Scene, LoadError> {
+    let Document { root, buffers, path, ref files } = *document;
+    let fail = |m: String| LoadError::invalid(path, m);
     let scene_index = select_scene(root, options.scene).map_err(fail)?;
     let poses =
-        animation::poses_at(root, &buffers, options.time, options.animation.as_ref(), &mut warnings).map_err(fail)?;
-    let mut walked = walk::walk(root, scene_index, &buffers, &poses, &mut warnings).map_err(fail)?;
+        animation::poses_at(root, buffers, options.time, options.animation.as_ref(), &mut warnings).map_err(fail)?;
+    let mut walked = walk::walk(root, scene_index, buffers, &poses, &mut warnings).map_err(fail)?;
     for d in &walked.draws {
         if d.mesh >= root.meshes.len() {
             return Err(fail(format!("mesh {} does not exist", d.mesh)));
@@ -168,12 +264,12 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
         if !decoded[d.mesh] {
             decoded[d.mesh] = true;
             meshes[d.mesh] =
-                primitive::decode_mesh(root, &buffers, d.mesh, options.texcoord0, &mut table, &mut findings)
+                primitive::decode_mesh(root, buffers, d.mesh, options.texcoord0, &mut table, &mut findings)
                     .map_err(fail)?;
         }
     }
     report_findings(&findings, &mut warnings);
-    pose::pose_draws(root, &buffers, &mut walked.draws, &mut meshes, &walked.worlds, &poses, &mut warnings)
+    pose::pose_draws(root, buffers, &mut walked.draws, &mut meshes, &walked.worlds, &poses, &mut warnings)
         .map_err(fail)?;
     // Posing may give draws meshes of their own: plan again.
 
@@ -195,11 +291,14 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
             files.check_confined(u).map_err(|e| fail(format!("image {i}: {e}")))?;
         }
     }
-    for result in textures::decode_all(root, &buffers, &files, &table.images) {
+    let images = images.get_or_init(|| {
+        textures::decode_all(root, buffers, files, &table.images).into_iter().map(|t| t.map(Arc::new)).collect()
+    });
+    for result in images {
         match result {
             Ok(t) => {
                 slot_to_texture.push(Some(textures.len() as u32));
-                textures.push(t);
+                textures.push(Arc::clone(t));
             }
             Err(e) => {
                 slot_to_texture.push(None);

@@ -1,7 +1,7 @@
 //! Non-fatal problems collected while loading, each said once.
 use std::collections::HashSet;
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct Warnings {
     list: Vec<String>,
     seen: HashSet<String>,
