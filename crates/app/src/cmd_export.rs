@@ -113,8 +113,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<ExitCode> {
         staged.push((temp, target_path));
     }
     for (temp, target_path) in staged {
-        temp.persist(&target_path)
-            .with_context(|| format!("{}: cannot move the file into place", target_path.display()))?;
+        temp.persist().with_context(|| format!("{}: cannot move the file into place", target_path.display()))?;
     }
 
     if !args.quiet {

@@ -84,7 +84,7 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
     let temp = TempFile::beside(&output.path);
     strahl_image::write_exr_layers(temp.path(), width, height, &pixels, &exr_layers, &options)
         .map_err(|e| anyhow!(e))
-        .and_then(|()| temp.persist(&output.path).context("cannot move the finished file into place"))
+        .and_then(|()| temp.persist().context("cannot move the finished file into place"))
         .with_context(|| format!("{}: cannot write the image", output.path.display()))?;
     Ok(ExitCode::SUCCESS)
 }

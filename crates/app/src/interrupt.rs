@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+use strahl_image::atomic;
+
 static TEMPORARY_FILES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 /// Installs the handler; an error only means Ctrl-C keeps its default
@@ -27,38 +29,51 @@ pub fn remove_temporary_files() {
     }
 }
 
-/// A temporary file that is removed on drop unless it was renamed into
-/// place with [`TempFile::persist`].
+/// [`strahl_image::atomic::TempFile`], registered so that an interrupt
+/// removes it too; removed on drop unless [`TempFile::persist`] renamed it
+/// into place.
 pub struct TempFile {
-    path: PathBuf,
+    /// `None` only once dropped or persisted.
+    inner: Option<atomic::TempFile>,
 }
 
 impl TempFile {
     /// A unique temporary name beside `target` (same directory, so the
     /// final rename is atomic).
     pub fn beside(target: &Path) -> TempFile {
-        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let path = crate::settings::parent_dir(target).join(format!(".{name}.strahl-tmp-{}", std::process::id()));
-        lock().push(path.clone());
-        TempFile { path }
+        let inner = atomic::TempFile::beside(target);
+        lock().push(inner.path().to_owned());
+        TempFile { inner: Some(inner) }
     }
 
     pub fn path(&self) -> &Path {
-        &self.path
+        self.inner.as_ref().map_or(Path::new(""), atomic::TempFile::path)
     }
 
-    /// Renames the finished file onto `target`.
-    pub fn persist(self, target: &Path) -> std::io::Result<()> {
-        std::fs::rename(&self.path, target)
-        // Drop unregisters; the file is gone from its temporary name.
+    /// Renames the finished file onto its target.
+    pub fn persist(mut self) -> std::io::Result<()> {
+        let Some(inner) = self.inner.take() else { return Ok(()) };
+        let path = inner.path().to_owned();
+        let result = inner.persist();
+        unregister(&path);
+        result
     }
 }
 
 impl Drop for TempFile {
     fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
-        lock().retain(|p| p != &self.path);
+        if let Some(inner) = self.inner.take() {
+            let path = inner.path().to_owned();
+            // Removed first, then forgotten: an interrupt in between finds
+            // nothing left to remove.
+            drop(inner);
+            unregister(&path);
+        }
     }
+}
+
+fn unregister(path: &Path) {
+    lock().retain(|p| p != path);
 }
 
 fn lock() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {

@@ -57,7 +57,7 @@ pub fn write(film: &Film, output: &Output, options: &WriteOptions, exr: &ExrHead
         OutputFormat::Png => strahl_image::write_png(temp.path(), w, h, pixels, options.png_transform.into()),
     }
     .map_err(|e| anyhow::anyhow!(e))
-    .and_then(|()| temp.persist(&output.path).context("cannot move the finished file into place"))
+    .and_then(|()| temp.persist().context("cannot move the finished file into place"))
     .with_context(|| format!("{}: cannot write the image", output.path.display()))
 }
 

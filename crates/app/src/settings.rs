@@ -1,6 +1,6 @@
 //! Parsed flags → a checked render job. Everything here is decided before
 //! the scene is loaded, so a typo costs nothing.
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use strahl_scene::Camera;
 use strahl_shade::TextureDecode;
@@ -59,12 +59,7 @@ pub fn check_outputs(paths: &[PathBuf]) -> anyhow::Result<Vec<Output>> {
 }
 
 /// The directory a file will be written into ("." for a bare file name).
-pub fn parent_dir(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
-}
+pub use strahl_image::atomic::parent_dir;
 
 /// The image size from the flags and the camera (see [`strahl_shade::image_size`]).
 pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> anyhow::Result<(u32, u32)> {

@@ -11,9 +11,10 @@
 //!   (contract, Tiles) and text attributes, and [`read_exr_band`] reads
 //!   such a file back.
 //!
-//! Writers write to the path they are given; making that atomic (a
-//! temporary name, then a rename) is the caller's job, because only the
-//! caller knows how to clean up after an interrupt.
+//! Writers write to the path they are given; [`atomic`] makes a write
+//! atomic (a temporary file beside the target, then a rename), the one way
+//! every strahl writer (app, compare, python) does it. Cleaning up after an
+//! interrupt stays the caller's job (the app tracks its temporary files).
 //!
 //! ```
 //! use strahl_image::{encode_png, PngTransform};
@@ -23,6 +24,7 @@
 //! assert_eq!(&png[1..4], b"PNG");
 //! assert_eq!(strahl_image::encode_8bit(0.5, PngTransform::Srgb), 188);
 //! ```
+pub mod atomic;
 mod read_exr_band;
 pub mod srgb;
 mod write_exr;

@@ -1,8 +1,7 @@
 //! `strahl.Image`: a linear RGBA float image held as a NumPy array, saved
 //! as EXR or PNG by strahl-image's writers, shown in a notebook as an sRGB
 //! PNG.
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::PathBuf;
 
 use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
@@ -162,7 +161,7 @@ impl PyImage {
                 path.display()
             )));
         }
-        let temp = temporary_beside(&path);
+        let temp = strahl_image::atomic::TempFile::beside(&path);
         let passes = self
             .passes
             .iter()
@@ -189,18 +188,16 @@ impl PyImage {
                 },
             };
             let result = if exr {
-                strahl_image::write_exr_layers(&temp, w, h, pixels, &layers, &options)
+                strahl_image::write_exr_layers(temp.path(), w, h, pixels, &layers, &options)
             } else {
-                strahl_image::write_png(&temp, w, h, pixels, transform)
+                strahl_image::write_png(temp.path(), w, h, pixels, transform)
             };
-            result.map_err(|e| with_causes(e.as_ref())).and_then(|()| {
-                std::fs::rename(&temp, &path).map_err(|e| format!("cannot move the finished file into place: {e}"))
-            })
+            // The temporary file is removed on an error (when `temp` drops).
+            result.map_err(|e| with_causes(e.as_ref()))
         })?;
-        written.map_err(|e| {
-            let _ = std::fs::remove_file(&temp);
-            RenderError::new_err(format!("{}: cannot write the image: {e}", path.display()))
-        })
+        written
+            .and_then(|()| temp.persist().map_err(|e| format!("cannot move the finished file into place: {e}")))
+            .map_err(|e| RenderError::new_err(format!("{}: cannot write the image: {e}", path.display())))
     }
 
     /// The image as PNG bytes (sRGB), for notebooks.
@@ -214,18 +211,4 @@ impl PyImage {
     fn __repr__(&self, py: Python<'_>) -> String {
         format!("<strahl.Image {}×{} linear RGBA float32>", self.width(py), self.height(py))
     }
-}
-
-/// A unique temporary name in the same directory (so the rename is atomic);
-/// unique per process and call, so that two threads saving to one path do
-/// not write into each other's file.
-fn temporary_beside(target: &Path) -> PathBuf {
-    static NEXT: AtomicU64 = AtomicU64::new(0);
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let dir = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    dir.join(format!(".{name}.strahl-tmp-{}-{n}", std::process::id()))
 }
