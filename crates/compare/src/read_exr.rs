@@ -3,12 +3,10 @@
 
 use std::path::Path;
 
-use exr::prelude::{AnyChannel, FlatSamples};
+use strahl_image::{ExrChannel, ExrFile};
 
 use crate::read::{ReadOptions, SourceFormat, SourceInfo};
 use crate::{CompareError, LinearImage};
-
-type ExrChannel = AnyChannel<FlatSamples>;
 
 /// The channels of one part that share a prefix.
 struct Group<'a> {
@@ -45,22 +43,15 @@ impl Group<'_> {
 }
 
 pub(crate) fn read_exr(path: &Path, options: &ReadOptions) -> Result<(LinearImage, SourceInfo), CompareError> {
-    use exr::prelude::{ReadChannels, ReadLayers};
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .from_file(path)
-        .map_err(|source| CompareError::Exr { path: path.to_path_buf(), source })?;
+    let file: ExrFile =
+        strahl_image::read_exr_file(path).map_err(|source| CompareError::Exr { path: path.to_path_buf(), source })?;
 
-    let single_part = image.layer_data.len() == 1;
+    let single_part = file.parts.len() == 1;
     let mut groups: Vec<Group> = Vec::new();
-    for layer in &image.layer_data {
-        let part_name = layer.attributes.layer_name.as_ref().map(|t| t.to_string()).unwrap_or_default();
-        for channel in &layer.channel_data.list {
-            let full = channel.name.to_string();
+    for layer in &file.parts {
+        let part_name = layer.name.clone().unwrap_or_default();
+        for channel in &layer.channels {
+            let full = channel.name.clone();
             let (prefix, base) = match full.rfind('.') {
                 Some(i) => (full[..i].to_string(), full[i + 1..].to_string()),
                 None => (String::new(), full.clone()),
@@ -72,7 +63,7 @@ pub(crate) fn read_exr(path: &Path, options: &ReadOptions) -> Result<(LinearImag
                 .collect::<Vec<_>>()
                 .join(".");
             let is_default = prefix.is_empty() && single_part;
-            let size = (layer.size.0, layer.size.1);
+            let size = (layer.data_window.width, layer.data_window.height);
             match groups.iter_mut().find(|g| g.name == name && g.size == size && g.is_default == is_default) {
                 Some(g) => g.channels.push((base, channel)),
                 None => groups.push(Group { name, is_default, size, channels: vec![(base, channel)] }),
@@ -182,11 +173,7 @@ fn extract(path: &Path, group: &Group) -> Result<(LinearImage, Vec<String>), Com
                 what: format!("channel {} is subsampled ({}x{})", channel.name, channel.sampling.0, channel.sampling.1),
             });
         }
-        let (values, kind): (Vec<f32>, &str) = match &channel.sample_data {
-            FlatSamples::F16(v) => (v.iter().map(|h| h.to_f32()).collect(), "half"),
-            FlatSamples::F32(v) => (v.clone(), "float"),
-            FlatSamples::U32(v) => (v.iter().map(|&u| u as f32).collect(), "uint"),
-        };
+        let (values, kind): (Vec<f32>, &str) = (channel.values.clone(), channel.sample_type.name());
         if values.len() != n {
             return Err(CompareError::Unsupported {
                 path: path.to_path_buf(),

@@ -9,7 +9,7 @@
 //!   framebuffer (row-major, row 0 at the top) as a file, by the contract's
 //!   Output rules; [`write_exr_with`] also writes a band of a taller image
 //!   (contract, Tiles) and text attributes, and [`read_exr_band`] reads
-//!   such a file back.
+//!   such a file back; [`read_exr_file`] reads any EXR (compare's images).
 //!
 //! Writers write to the path they are given; [`atomic`] makes a write
 //! atomic (a temporary file beside the target, then a rename), the one way
@@ -25,11 +25,13 @@
 //! assert_eq!(strahl_image::encode_8bit(0.5, PngTransform::Srgb), 188);
 //! ```
 pub mod atomic;
+mod read_exr;
 mod read_exr_band;
 pub mod srgb;
 mod write_exr;
 mod write_png;
 
+pub use read_exr::{ExrChannel, ExrFile, ExrPart, ExrSampleType, ExrWindow, read_exr_file};
 pub use read_exr_band::{ExrBandImage, ExrBandLayer, read_exr_band};
 pub use srgb::{linear_to_srgb, srgb_to_linear};
 pub use write_exr::{ExrBand, ExrLayer, ExrOptions, ExrPrecision, write_exr, write_exr_layers, write_exr_with};

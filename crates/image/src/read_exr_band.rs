@@ -1,11 +1,11 @@
 //! Reading back an EXR as [`write_exr_with`](crate::write_exr_with) writes
 //! it: one part, channels R, G, B, A of one type, and a data window that is
-//! a full-width band of the display window (a whole image is one band).
+//! a full-width band of the display window (a whole image is one band),
+//! through [`read_exr_file`](crate::read_exr_file).
 use std::path::Path;
 
-use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
-
 use crate::ExrPrecision;
+use crate::read_exr::{ExrSampleType, read_exr_file};
 
 /// An image or band read back: `width × height` pixels, rows
 /// `first_row .. first_row + height` of a `width × display_height` image.
@@ -44,47 +44,38 @@ impl ExrBandImage {
 /// Reads `path`; an error says what is not as strahl writes it (the caller
 /// adds the file name).
 pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Error + Send + Sync>> {
-    use exr::prelude::AttributeValue;
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .from_file(path)?;
-    let [layer] = image.layer_data.as_slice() else {
-        return Err(format!("holds {} parts, not one", image.layer_data.len()).into());
+    let file = read_exr_file(path)?;
+    let [layer] = file.parts.as_slice() else {
+        return Err(format!("holds {} parts, not one", file.parts.len()).into());
     };
-    let display = image.attributes.display_window;
-    let (data_x, data_y) = (layer.attributes.layer_position.x(), layer.attributes.layer_position.y());
-    if data_x != display.position.x() || layer.size.width() != display.size.width() {
+    let (display, data) = (file.display_window, layer.data_window);
+    if data.x != display.x || data.width != display.width {
         return Err("its data window is not as wide as its display window".into());
     }
-    let first_row = data_y - display.position.y();
-    if first_row < 0 || first_row as usize + layer.size.height() > display.size.height() {
+    let first_row = data.y - display.y;
+    if first_row < 0 || first_row as usize + data.height > display.height {
         return Err("its data window reaches outside its display window".into());
     }
 
-    let names: Vec<String> = layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
-    let beauty: Vec<&String> = names.iter().filter(|n| !n.contains('.')).collect();
+    let names: Vec<&str> = layer.channels.iter().map(|c| c.name.as_str()).collect();
+    let beauty: Vec<&str> = names.iter().copied().filter(|n| !n.contains('.')).collect();
     if beauty != ["A", "B", "G", "R"] {
         return Err(format!("has channels {}, not R, G, B, A (and LAYER.CHANNEL passes)", names.join(", ")).into());
     }
-    let planes: Vec<(Vec<f32>, ExrPrecision)> = layer
-        .channel_data
-        .list
+    let planes: Vec<(&[f32], ExrPrecision)> = layer
+        .channels
         .iter()
-        .map(|c| match &c.sample_data {
-            FlatSamples::F32(v) => Ok((v.clone(), ExrPrecision::Float)),
-            FlatSamples::F16(v) => Ok((v.iter().map(|h| h.to_f32()).collect(), ExrPrecision::Half)),
-            FlatSamples::U32(_) => Err(format!("channel {} holds integers, not floats", c.name)),
+        .map(|c| match c.sample_type {
+            ExrSampleType::Float => Ok((c.values.as_slice(), ExrPrecision::Float)),
+            ExrSampleType::Half => Ok((c.values.as_slice(), ExrPrecision::Half)),
+            ExrSampleType::Uint => Err(format!("channel {} holds integers, not floats", c.name)),
         })
         .collect::<Result<_, _>>()?;
     let precision = planes[0].1;
     if planes.iter().any(|(_, p)| *p != precision) {
         return Err("its channels mix half and full floats".into());
     }
-    let plane = |name: &str| &planes[names.iter().position(|n| n == name).expect("checked above")].0;
+    let plane = |name: &str| planes[names.iter().position(|n| *n == name).expect("checked above")].0;
     let [a, b, g, r] = [plane("A"), plane("B"), plane("G"), plane("R")];
     let pixels = (0..r.len()).map(|i| [r[i], g[i], b[i], a[i]]).collect();
     let mut layers: Vec<ExrBandLayer> = Vec::new();
@@ -100,26 +91,17 @@ pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Er
         }
     }
     for layer in &mut layers {
-        let columns: Vec<&Vec<f32>> = layer.channels.iter().map(|c| plane(&format!("{}.{c}", layer.name))).collect();
+        let columns: Vec<&[f32]> = layer.channels.iter().map(|c| plane(&format!("{}.{c}", layer.name))).collect();
         layer.values = (0..r.len()).flat_map(|i| columns.iter().map(move |col| col[i])).collect();
     }
     layers.sort_by(|x, y| x.name.cmp(&y.name));
 
-    let mut text_attributes: Vec<(String, String)> = image
-        .attributes
-        .other
-        .iter()
-        .chain(&layer.attributes.other)
-        .filter_map(|(name, value)| match value {
-            AttributeValue::Text(t) => Some((name.to_string(), String::from_utf8_lossy(t.bytes()).into_owned())),
-            _ => None,
-        })
-        .collect();
+    let mut text_attributes = layer.text_attributes.clone();
     text_attributes.sort();
     Ok(ExrBandImage {
-        width: u32::try_from(layer.size.width())?,
-        height: u32::try_from(layer.size.height())?,
-        display_height: u32::try_from(display.size.height())?,
+        width: u32::try_from(data.width)?,
+        height: u32::try_from(data.height)?,
+        display_height: u32::try_from(display.height)?,
         first_row: first_row as u32,
         pixels,
         layers,
