@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use strahl_compare::{
-    Bound, CompareOptions, DiffOptions, FlipParams, HtmlReportOptions, compare_files_full, edge_band, format_report,
+    Bound, CompareOptions, DiffOptions, FlipParams, HtmlReportOptions, compare_files_full, format_report,
     write_html_report,
 };
 
@@ -100,10 +100,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     let comparison = compare_files_full(&args.test, &args.reference, &options)?;
     let (report, test, reference) = (&comparison.report, &comparison.test, &comparison.reference);
 
-    let diff = DiffOptions {
-        exposure: args.exposure.unwrap_or(0.0),
-        ignored: (args.ignore_edges > 0).then(|| edge_band(reference, args.ignore_edges)),
-    };
+    let diff = DiffOptions::for_comparison(reference, &options);
     if let Some(path) = &args.diff {
         strahl_compare::write_diff_png_with(test, reference, path, &diff)?;
     }

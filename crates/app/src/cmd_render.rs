@@ -10,11 +10,12 @@ use strahl_shade::{Pass, Prepared, RenderRequest, Reuse, SETTINGS_ATTRIBUTE, ren
 
 use crate::frames::{self, FrameRange};
 use crate::image_args::ImageArgs;
-use crate::output::{self, ExrHeader, Output, OutputFormat, PngTransform};
+use crate::output::{self, ExrHeader, Output, OutputFormat};
 use crate::progress::Progress;
 use crate::scene_args::{self, SceneArgs};
 use crate::settings::{self, WriteOptions};
 use crate::tile::{self, Tile};
+use strahl_image::PngTransform;
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
@@ -46,7 +47,7 @@ pub struct RenderArgs {
     pub half: bool,
 
     /// How PNG values are made: srgb (clamp, then the sRGB curve) or linear (round(clamp(I)·255)).
-    #[arg(long, value_enum, default_value_t = PngTransform::Srgb)]
+    #[arg(long, value_name = "TRANSFORM", default_value_t = PngTransform::Srgb, value_parser = crate::scene_args::words(&PngTransform::CHOICES))]
     pub png_transform: PngTransform,
 
     /// Worker threads (default: one per core). The image is the same for any number.

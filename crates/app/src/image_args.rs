@@ -3,9 +3,10 @@
 //! exported scene is made for exactly the image `render` would make.
 use glam::Vec3;
 use strahl_scene::Camera;
-use strahl_shade::{Pass, RenderOptions, RenderSettings, Tile};
+use strahl_shade::{Pass, RenderOptions, RenderSettings, TextureDecode, Tile};
 
-use crate::settings::{self, TextureDecodeArg};
+use crate::scene_args::words;
+use crate::settings;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct ImageArgs {
@@ -30,8 +31,8 @@ pub struct ImageArgs {
     pub background: Vec3,
 
     /// How base color texels are decoded: srgb (glTF's rule) or raw (value / 255).
-    #[arg(long, value_enum, default_value_t = TextureDecodeArg::Srgb)]
-    pub texture_decode: TextureDecodeArg,
+    #[arg(long, value_name = "DECODE", default_value_t = TextureDecode::Srgb, value_parser = words(&TextureDecode::CHOICES))]
+    pub texture_decode: TextureDecode,
 }
 
 impl ImageArgs {
@@ -50,7 +51,7 @@ impl ImageArgs {
             spp: self.spp,
             ambient: self.ambient,
             background: self.background,
-            texture_decode: self.texture_decode.into(),
+            texture_decode: self.texture_decode,
             tile,
             passes: passes.to_vec(),
             threads,
@@ -68,7 +69,7 @@ impl ImageArgs {
             spp: self.spp,
             ambient: self.ambient,
             background: self.background,
-            texture_decode: self.texture_decode.into(),
+            texture_decode: self.texture_decode,
         })
     }
 }

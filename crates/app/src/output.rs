@@ -21,15 +21,6 @@ pub struct Output {
     pub format: OutputFormat,
 }
 
-/// How linear values become 8-bit PNG values.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PngTransform {
-    /// Clamp to [0, 1], then the sRGB transfer function.
-    Srgb,
-    /// round(clamp(I) · 255), the original raytracer's plain conversion.
-    Linear,
-}
-
 /// What an EXR header says beyond the pixels: the band the film is of the
 /// whole image (`None`: the film is the whole image), and text attributes.
 #[derive(Clone, Debug, Default)]
@@ -54,18 +45,9 @@ pub fn write(film: &Film, output: &Output, options: &WriteOptions, exr: &ExrHead
                 .collect();
             strahl_image::write_exr_layers(temp.path(), w, h, pixels, &layers, &exr_options)
         }
-        OutputFormat::Png => strahl_image::write_png(temp.path(), w, h, pixels, options.png_transform.into()),
+        OutputFormat::Png => strahl_image::write_png(temp.path(), w, h, pixels, options.png_transform),
     }
     .map_err(|e| anyhow::anyhow!(e))
     .and_then(|()| temp.persist().context("cannot move the finished file into place"))
     .with_context(|| format!("{}: cannot write the image", output.path.display()))
-}
-
-impl From<PngTransform> for strahl_image::PngTransform {
-    fn from(t: PngTransform) -> Self {
-        match t {
-            PngTransform::Srgb => strahl_image::PngTransform::Srgb,
-            PngTransform::Linear => strahl_image::PngTransform::Linear,
-        }
-    }
 }

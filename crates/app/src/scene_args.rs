@@ -20,8 +20,8 @@ pub struct SceneArgs {
 
     /// How KHR_lights_punctual intensities are read: photometric divides by
     /// 683 lm/W (Blender's "Standard" export); raw uses them as stored.
-    #[arg(long, value_enum, default_value_t = LightUnitsArg::Photometric)]
-    pub light_units: LightUnitsArg,
+    #[arg(long, value_name = "UNITS", default_value_t = LightUnits::Photometric, value_parser = words(&LightUnits::CHOICES))]
+    pub light_units: LightUnits,
 
     /// Do not add a headlight to a scene that has no light.
     #[arg(long)]
@@ -80,10 +80,14 @@ pub fn frame_time(n: u32, fps: f64) -> f32 {
 
 pub use strahl_scene::{default_max_memory, parse_bytes};
 
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LightUnitsArg {
-    Photometric,
-    Raw,
+/// A clap parser for one of `choices` (shown in `--help`, refused with
+/// clap's list of them), parsed by the library's `FromStr`.
+pub fn words<T>(choices: &[(&'static str, T)]) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = String> + Clone + Send + Sync + 'static,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(choices.iter().map(|(name, _)| *name)).try_map(|s| s.parse::<T>())
 }
 
 impl SceneArgs {
@@ -95,16 +99,19 @@ impl SceneArgs {
     pub fn load_options(&self) -> LoadOptions {
         LoadOptions {
             scene: self.scene_index,
-            camera: self.camera.as_deref().map(parse_camera),
-            light_units: match self.light_units {
-                LightUnitsArg::Photometric => LightUnits::Photometric,
-                LightUnitsArg::Raw => LightUnits::Raw,
-            },
+            camera: self.camera.as_deref().map(|s| {
+                let Ok(camera) = s.parse::<CameraSelect>();
+                camera
+            }),
+            light_units: self.light_units,
             headlight: !self.no_headlight,
             max_memory: Some(self.max_memory()),
             allow_paths: self.allow_paths.clone(),
             time: self.time.or(self.frame.map(|n| frame_time(n, self.fps))),
-            animation: self.animation.as_deref().map(parse_animation),
+            animation: self.animation.as_deref().map(|s| {
+                let Ok(animation) = s.parse::<AnimationSelect>();
+                animation
+            }),
             texcoord0: false,
         }
     }
@@ -112,26 +119,9 @@ impl SceneArgs {
     /// `--animation` means nothing without a time: refuse it (`has_frames`:
     /// the command has `--frames`).
     pub fn check_animation(&self, has_frames: bool) -> anyhow::Result<()> {
-        if self.animation.is_some() && self.time.is_none() && self.frame.is_none() && !has_frames {
-            return Err(crate::settings::usage("--animation needs a time: give --time, --frame or --frames"));
-        }
-        Ok(())
-    }
-}
-
-/// An animation given as a plain number is an index; anything else is a name.
-fn parse_animation(s: &str) -> AnimationSelect {
-    match s.parse::<usize>() {
-        Ok(i) => AnimationSelect::Index(i),
-        Err(_) => AnimationSelect::Name(s.to_owned()),
-    }
-}
-
-/// A camera given as a plain number is an index; anything else is a name.
-fn parse_camera(s: &str) -> CameraSelect {
-    match s.parse::<usize>() {
-        Ok(i) => CameraSelect::Index(i),
-        Err(_) => CameraSelect::Name(s.to_owned()),
+        let has_time = self.time.is_some() || self.frame.is_some() || has_frames;
+        strahl_scene::check_animation_time(self.animation.is_some(), has_time, "--time, --frame or --frames")
+            .map_err(|e| crate::settings::usage(format!("--animation {e}")))
     }
 }
 

@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use strahl_scene::Camera;
-use strahl_shade::TextureDecode;
 
-use crate::output::{Output, OutputFormat, PngTransform};
+use crate::output::{Output, OutputFormat};
+use strahl_image::PngTransform;
 
 /// A command-line mistake: exit code 2.
 #[derive(Debug)]
@@ -71,21 +71,6 @@ pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> a
 pub struct WriteOptions {
     pub half: bool,
     pub png_transform: PngTransform,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum TextureDecodeArg {
-    Srgb,
-    Raw,
-}
-
-impl From<TextureDecodeArg> for TextureDecode {
-    fn from(a: TextureDecodeArg) -> Self {
-        match a {
-            TextureDecodeArg::Srgb => TextureDecode::Srgb,
-            TextureDecodeArg::Raw => TextureDecode::Raw,
-        }
-    }
 }
 
 #[cfg(test)]

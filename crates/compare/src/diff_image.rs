@@ -21,6 +21,19 @@ pub struct DiffOptions {
     pub ignored: Option<Vec<bool>>,
 }
 
+impl DiffOptions {
+    /// The error image of a comparison made with `options` against
+    /// `reference`: its exposure (0 without one), and the edge band it left
+    /// out greyed (`--diff` and `strahl.compare(diff=...)`, and the report).
+    #[must_use]
+    pub fn for_comparison(reference: &LinearImage, options: &crate::CompareOptions) -> DiffOptions {
+        DiffOptions {
+            exposure: options.exposure.unwrap_or(0.0),
+            ignored: (options.ignore_edges > 0).then(|| crate::edge_band(reference, options.ignore_edges)),
+        }
+    }
+}
+
 /// Decades the colour scale spans below its top.
 pub const DECADES: f32 = 4.0;
 

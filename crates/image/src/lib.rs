@@ -25,6 +25,7 @@
 //! assert_eq!(strahl_image::encode_8bit(0.5, PngTransform::Srgb), 188);
 //! ```
 pub mod atomic;
+pub mod choice;
 mod read_exr;
 mod read_exr_band;
 pub mod srgb;

@@ -11,29 +11,17 @@ use crate::errors::value_error;
 
 /// `light_units=`: "photometric" or "raw".
 pub fn light_units(s: &str) -> PyResult<LightUnits> {
-    match s {
-        "photometric" => Ok(LightUnits::Photometric),
-        "raw" => Ok(LightUnits::Raw),
-        _ => Err(value_error(format!("light_units must be 'photometric' or 'raw', not {s:?}"))),
-    }
+    s.parse().map_err(|e| value_error(format!("light_units {e}")))
 }
 
 /// `texture_decode=`: "srgb" or "raw".
 pub fn texture_decode(s: &str) -> PyResult<TextureDecode> {
-    match s {
-        "srgb" => Ok(TextureDecode::Srgb),
-        "raw" => Ok(TextureDecode::Raw),
-        _ => Err(value_error(format!("texture_decode must be 'srgb' or 'raw', not {s:?}"))),
-    }
+    s.parse().map_err(|e| value_error(format!("texture_decode {e}")))
 }
 
 /// `png_transform=`: "srgb" or "linear".
 pub fn png_transform(s: &str) -> PyResult<strahl_image::PngTransform> {
-    match s {
-        "srgb" => Ok(strahl_image::PngTransform::Srgb),
-        "linear" => Ok(strahl_image::PngTransform::Linear),
-        _ => Err(value_error(format!("png_transform must be 'srgb' or 'linear', not {s:?}"))),
-    }
+    s.parse().map_err(|e| value_error(format!("png_transform {e}")))
 }
 
 /// `max_memory=`: bytes as an int, or a size such as "512M" (as
@@ -55,10 +43,8 @@ pub fn max_memory(value: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 pub fn camera(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<CameraSelect>> {
     let Some(value) = value else { return Ok(None) };
     if let Ok(s) = value.extract::<String>() {
-        return Ok(Some(match s.parse::<usize>() {
-            Ok(i) => CameraSelect::Index(i),
-            Err(_) => CameraSelect::Name(s),
-        }));
+        let Ok(camera) = s.parse::<CameraSelect>();
+        return Ok(Some(camera));
     }
     match value.extract::<i64>() {
         Ok(i) if i >= 0 => Ok(Some(CameraSelect::Index(i as usize))),
@@ -131,14 +117,10 @@ pub fn time(value: Option<f64>) -> PyResult<Option<f32>> {
 /// digits is an index, as for `--animation`); it needs a `time`.
 pub fn animation(value: Option<&Bound<'_, PyAny>>, has_time: bool) -> PyResult<Option<AnimationSelect>> {
     let Some(value) = value.filter(|v| !v.is_none()) else { return Ok(None) };
-    if !has_time {
-        return Err(value_error("animation needs a time: give time=T"));
-    }
+    strahl_scene::check_animation_time(true, has_time, "time=T").map_err(|e| value_error(format!("animation {e}")))?;
     if let Ok(s) = value.extract::<String>() {
-        return Ok(Some(match s.parse::<usize>() {
-            Ok(i) => AnimationSelect::Index(i),
-            Err(_) => AnimationSelect::Name(s),
-        }));
+        let Ok(animation) = s.parse::<AnimationSelect>();
+        return Ok(Some(animation));
     }
     match value.extract::<i64>() {
         Ok(i) if i >= 0 => Ok(Some(AnimationSelect::Index(i as usize))),

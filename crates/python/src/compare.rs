@@ -7,7 +7,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use strahl_compare::{
     Bound as MetricBound, CompareOptions, CompareReport, DiffOptions, FlipParams, LinearImage, ReadOptions,
-    compare_files_with_images, edge_band, read_image_with,
+    compare_files_with_images, read_image_with,
 };
 
 use crate::errors::{from_compare, value_error};
@@ -66,10 +66,7 @@ pub fn compare(
             }
         };
         if let Some(path) = &diff {
-            let diff = DiffOptions {
-                exposure: options.exposure.unwrap_or(0.0),
-                ignored: (options.ignore_edges > 0).then(|| edge_band(&reference, options.ignore_edges)),
-            };
+            let diff = DiffOptions::for_comparison(&reference, &options);
             strahl_compare::write_diff_png_with(&test, &reference, path, &diff)?;
         }
         Ok(report)

@@ -74,7 +74,7 @@ pub use light::{LUMINOUS_EFFICACY, LightKind, LightOverrides, LightUnits, Lights
 pub use load::{
     AUTOMATIC_YFOV_DEGREES, AnimationSelect, BYTES_PER_INSTANCE, BYTES_PER_TRIANGLE, CameraSelect, IGNORED_EXTENSIONS,
     LoadOptions, MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, SUPPORTED_EXTENSIONS, SceneFile, automatic_camera,
-    default_max_memory, human_bytes, khr_texture_transform, load, load_bytes, parse_bytes,
+    check_animation_time, default_max_memory, human_bytes, khr_texture_transform, load, load_bytes, parse_bytes,
 };
 pub use material::{AlphaMode, MAX_SHININESS, Material, MaterialModel, MaterialOverrides, Phong};
 pub use render_settings::{RenderSettings, TextureDecode};

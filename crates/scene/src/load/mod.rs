@@ -80,6 +80,40 @@ pub enum CameraSelect {
     Name(String),
 }
 
+/// A string of digits is an index, anything else a name (`--camera`,
+/// `--animation`, and Python's `camera=`, `animation=`).
+fn index_or_name(s: &str) -> Result<usize, String> {
+    s.parse::<usize>().map_err(|_| s.to_owned())
+}
+
+impl std::str::FromStr for CameraSelect {
+    type Err = std::convert::Infallible;
+
+    /// A string of digits is an index, anything else a name.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(index_or_name(s).map_or_else(CameraSelect::Name, CameraSelect::Index))
+    }
+}
+
+impl std::str::FromStr for AnimationSelect {
+    type Err = std::convert::Infallible;
+
+    /// A string of digits is an index, anything else a name.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(index_or_name(s).map_or_else(AnimationSelect::Name, AnimationSelect::Index))
+    }
+}
+
+/// An animation is chosen only to be applied at a time: `Err` ("needs a
+/// time: give {give}", for the caller to put the option's name before)
+/// where one is chosen without a time.
+pub fn check_animation_time(has_animation: bool, has_time: bool, give: &str) -> Result<(), String> {
+    if has_animation && !has_time {
+        return Err(format!("needs a time: give {give}"));
+    }
+    Ok(())
+}
+
 /// Loads the scene that `options` selects from a `.gltf` or `.glb` file
 /// (the content decides which, not the extension). External buffers and
 /// images are read relative to the file's directory, and only from inside
@@ -456,5 +490,25 @@ fn report_findings(f: &primitive::Findings, warnings: &mut Warnings) {
             "… and {} more primitive(s) lack the texCoord set their texture reads",
             f.missing_uv_sets.len() - shown
         ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::TextureDecode;
+
+    #[test]
+    fn the_option_words() {
+        assert_eq!("raw".parse::<LightUnits>(), Ok(LightUnits::Raw));
+        assert_eq!("watts".parse::<LightUnits>(), Err("must be 'photometric' or 'raw', not \"watts\"".into()));
+        assert_eq!(LightUnits::Photometric.to_string(), "photometric");
+        assert_eq!("srgb".parse::<TextureDecode>(), Ok(TextureDecode::Srgb));
+        assert!("linear".parse::<TextureDecode>().is_err());
+        assert_eq!("12".parse::<CameraSelect>(), Ok(CameraSelect::Index(12)));
+        assert_eq!("Camera.001".parse::<CameraSelect>(), Ok(CameraSelect::Name("Camera.001".into())));
+        assert_eq!("-1".parse::<AnimationSelect>(), Ok(AnimationSelect::Name("-1".into())));
+        assert_eq!(check_animation_time(true, false, "--time"), Err("needs a time: give --time".into()));
+        assert!(check_animation_time(true, true, "--time").is_ok() && check_animation_time(false, false, "").is_ok());
     }
 }
