@@ -103,7 +103,7 @@ fn refcases_through_povray_pass_their_tolerance() {
     if !has_povray() {
         return;
     }
-    let cases = repo().join("tests/refcases");
+    let cases = strahl_compare::refcases_dir();
     let mut names: Vec<String> = std::fs::read_dir(&cases)
         .unwrap()
         .filter_map(|e| e.ok())
@@ -258,7 +258,7 @@ fn what_a_target_cannot_express_is_a_warning_and_strict_refuses() {
 #[test]
 fn export_flags_are_checked() {
     let dir = scratch("flags");
-    let scene = repo().join("tests/refcases/diffuse_triangle/scene.gltf").display().to_string();
+    let scene = strahl_compare::refcases_dir().join("diffuse_triangle/scene.gltf").display().to_string();
     for (target, out) in [("povray", "s.xml"), ("mitsuba", "s.pov"), ("povray", "no/such/dir/s.pov")] {
         let o = strahl(&["export", &scene, "--to", target, "-o", &dir.join(out).display().to_string()]);
         assert_eq!(o.status.code(), Some(2), "{target} {out}: {}", stderr(&o));
@@ -302,7 +302,7 @@ fn texture_wrap_modes_match_strahl() {
     const NEAREST: u32 = 9728;
     const LINEAR: u32 = 9729;
     let case: Value = serde_json::from_str(
-        &std::fs::read_to_string(repo().join("tests/refcases/texture_nearest/scene.gltf")).unwrap(),
+        &std::fs::read_to_string(strahl_compare::refcases_dir().join("texture_nearest/scene.gltf")).unwrap(),
     )
     .unwrap();
     let tol =

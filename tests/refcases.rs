@@ -8,7 +8,7 @@ use std::process::Command;
 use strahl_compare::{Tolerance, read_image, refcase_verdict, write_diff_png};
 
 fn cases_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases")
+    strahl_compare::refcases_dir()
 }
 
 fn run_case(name: &str) {

@@ -1,5 +1,5 @@
-//! Helpers the command-line test files share (tests/cli.rs and
-//! crates/app/tests/*.rs): run the built `strahl`, a fresh scratch folder
+//! Helpers the command-line test files share (tests/cli.rs, aov.rs,
+//! tiles.rs, farm_slurm.rs, …): run the built `strahl`, a fresh scratch folder
 //! per test, the reference-case scenes.
 #![allow(dead_code)] // each test file uses its own subset
 
@@ -25,14 +25,10 @@ pub fn scratch(suite: &str, test: &str) -> PathBuf {
     dir
 }
 
-/// The scene of reference case `name` (tests/refcases/NAME/scene.gltf).
+/// The scene of reference case `name` (tests/refcases/NAME/scene.gltf, or
+/// under `STRAHL_REFCASES`).
 pub fn scene(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/refcases")
-        .join(name)
-        .join("scene.gltf")
-        .display()
-        .to_string()
+    strahl_compare::refcases_dir().join(name).join("scene.gltf").display().to_string()
 }
 
 pub fn stderr(o: &Output) -> String {

@@ -53,7 +53,7 @@ pub use metrics::{Metrics, REL_MSE_EPS, compute_metrics};
 pub use read::{ReadOptions, SourceFormat, SourceInfo, read_image, read_image_with};
 pub use refcase::{
     ALPHA_EPS, ALPHA_MAX_MISMATCH, CaseTolerances, CaseVerdict, RefcaseVerdict, Tolerance, judge_refcase,
-    read_case_tolerances, refcase_verdict,
+    read_case_tolerances, refcase_verdict, refcases_dir,
 };
 pub use report::{
     CompareOptions, CompareReport, Comparison, Coverage, FlipSummary, ImageSummary, LdrFlipSummary, ScaleFit, compare,

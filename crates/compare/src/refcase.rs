@@ -1,13 +1,25 @@
 //! The pass/fail rule of the project's reference cases
 //! (`shared/refcases/README.md`, "Tolerance"), exactly as written there.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::edges::edge_mask;
 use crate::linear::{check_same_size, max_abs3, max_channel_diff, within};
 use crate::{CompareError, LinearImage};
+
+/// The folder of the reference cases: the one `STRAHL_REFCASES` names
+/// (e.g. a newer `shared/refcases`), else the source tree's
+/// `tests/refcases`. Every test and tool that reads the cases finds them
+/// here, so the override reaches all of them.
+#[must_use]
+pub fn refcases_dir() -> PathBuf {
+    match std::env::var_os("STRAHL_REFCASES") {
+        Some(dir) => PathBuf::from(dir),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases"),
+    }
+}
 
 /// One reference's tolerance: `case.json` → `tolerance.oracle` / `tolerance.povray`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

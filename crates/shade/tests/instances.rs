@@ -210,7 +210,7 @@ fn instanced_render_equals_the_baked_render() {
     let lit = reference.rgb.iter().filter(|c| c[0] > 0.05).count();
     assert!(lit > (w * h / 4) as usize, "the test scene is lit: {lit}");
 
-    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases/spheres_flat_smooth/case.json");
+    let case = strahl_compare::refcases_dir().join("spheres_flat_smooth/case.json");
     let tol = read_case_tolerances(&case).unwrap().oracle;
     let verdict = refcase_verdict(&instanced, &reference, &tol, Some(&reference)).unwrap();
     assert!(verdict.passed, "{:?}", verdict.failures);

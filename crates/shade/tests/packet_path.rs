@@ -11,8 +11,11 @@ use strahl_shade::{Film, RenderSettings, RowPath, TextureDecode};
 mod common;
 
 fn load(rel: &str) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel);
-    strahl_scene::load(&path, &LoadOptions { headlight: true, texcoord0: true, ..Default::default() })
+    load_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel))
+}
+
+fn load_path(path: &Path) -> Scene {
+    strahl_scene::load(path, &LoadOptions { headlight: true, texcoord0: true, ..Default::default() })
         .expect("scene loads")
 }
 
@@ -62,7 +65,7 @@ fn packet_rows_equal_single_rows() {
     let mut scenes: Vec<(&str, Scene)> =
         ["diffuse_triangle", "specular_shininess", "spheres_flat_smooth", "texture_nearest"]
             .iter()
-            .map(|c| (*c, load(&format!("tests/refcases/{c}/scene.gltf"))))
+            .map(|c| (*c, load_path(&strahl_compare::refcases_dir().join(format!("{c}/scene.gltf")))))
             .collect();
     scenes.push(("showcase", load("scenes/showcase.gltf")));
     let (name, s) = scenes.remove(2);

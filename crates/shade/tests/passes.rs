@@ -139,9 +139,12 @@ fn a_miss_adds_nothing_and_coverage_stays_in_alpha() {
 }
 
 fn load(rel: &str) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel);
+    load_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel))
+}
+
+fn load_path(path: &Path) -> Scene {
     let options = LoadOptions { headlight: true, texcoord0: true, ..Default::default() };
-    strahl_scene::load(&path, &options).expect("scene loads")
+    strahl_scene::load(path, &options).expect("scene loads")
 }
 
 /// The contract's identities, per pixel, to float rounding.
@@ -173,7 +176,7 @@ fn check_identities(name: &str, scene: &Scene, path: RowPath) {
 #[test]
 fn identities_hold_on_the_refcases_and_the_showcase() {
     for case in ["diffuse_triangle", "specular_shininess", "spheres_flat_smooth", "texture_nearest"] {
-        let scene = load(&format!("tests/refcases/{case}/scene.gltf"));
+        let scene = load_path(&strahl_compare::refcases_dir().join(format!("{case}/scene.gltf")));
         check_identities(case, &scene, RowPath::Packets);
     }
     let showcase = load("scenes/showcase.gltf");
@@ -183,7 +186,7 @@ fn identities_hold_on_the_refcases_and_the_showcase() {
 
 #[test]
 fn the_uv_pass_reads_texcoord_0() {
-    let scene = load("tests/refcases/texture_nearest/scene.gltf");
+    let scene = load_path(&strahl_compare::refcases_dir().join("texture_nearest/scene.gltf"));
     assert!(scene.keeps_texcoord0());
     let settings = RenderSettings { width: 16, height: 16, ..RenderSettings::default() };
     let (film, _) = render_with(&scene, &settings, &[Pass::Uv], None);
@@ -200,7 +203,7 @@ fn the_uv_pass_reads_texcoord_0() {
         assert!(hi - lo > 0.5, "channel {c} spans {lo}..{hi}");
     }
     // Without the uv pass asked for at load, TEXCOORD_0 is not kept.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases/texture_nearest/scene.gltf");
+    let path = strahl_compare::refcases_dir().join("texture_nearest/scene.gltf");
     let plain = strahl_scene::load(&path, &LoadOptions::default()).unwrap();
     assert!(!plain.keeps_texcoord0() && plain.triangles().uvs0.is_empty());
 }

@@ -1,6 +1,5 @@
 //! Contract, Tiles: a band of rows is bit-identical to those rows of the
 //! whole render (pixels are independent, each seeded by its coordinates).
-use std::path::Path;
 
 use std::sync::atomic::AtomicBool;
 
@@ -9,7 +8,7 @@ use strahl_shade::{Pass, Prepared, RenderOptions, RenderRequest, RenderSettings,
 
 #[test]
 fn bands_equal_the_rows_of_the_whole_render() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases/spheres_flat_smooth/scene.gltf");
+    let path = strahl_compare::refcases_dir().join("spheres_flat_smooth/scene.gltf");
     let options = LoadOptions { texcoord0: true, ..LoadOptions::default() };
     let prepared = Prepared::new(load(&path, &options).unwrap());
     let whole_settings = RenderSettings { width: 23, height: 17, spp: 4, ..RenderSettings::default() };

@@ -64,8 +64,5 @@ pub fn samples(img: &LinearImage, channel: usize, half: bool) -> FlatSamples {
 /// The reference cases: the repository's copy in `tests/refcases/` (or the
 /// folder `STRAHL_REFCASES` names, e.g. a newer `shared/refcases`).
 pub fn refcases_dir() -> PathBuf {
-    match std::env::var_os("STRAHL_REFCASES") {
-        Some(dir) => PathBuf::from(dir),
-        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases"),
-    }
+    strahl_compare::refcases_dir()
 }

@@ -6,7 +6,6 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-#[path = "../../../tests/cli_common/mod.rs"]
 mod cli_common;
 use cli_common::{scene, stderr, strahl_in};
 

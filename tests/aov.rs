@@ -5,7 +5,6 @@
 //! that name `--aov`.
 use std::path::{Path, PathBuf};
 
-#[path = "../../../tests/cli_common/mod.rs"]
 mod cli_common;
 use cli_common::{scene, stderr, strahl};
 use strahl_image::read_exr_band;
