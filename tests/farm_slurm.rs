@@ -85,44 +85,26 @@ fn tile_scripts_run_as_slurm_would_give_the_single_render() {
 fn frame_script_runs_one_frame_per_task() {
     let dir = scratch("frames");
     let tri = scene("diffuse_triangle");
-    let o = strahl_in(
-        &dir,
-        &[
-            "farm",
-            "slurm",
-            &tri,
-            "-o",
-            "shot_####.exr",
-            "-o",
-            "png/shot_####.png",
-            "--frames",
-            "1-12:2",
-            "--width",
-            "16",
-            "--no-headlight",
-        ],
-    );
+    let args = [
+        "farm",
+        "slurm",
+        &tri,
+        "-o",
+        "shot_####.exr",
+        "-o",
+        "png/shot_####.png",
+        "--frames",
+        "1-12:2",
+        "--width",
+        "16",
+        "--no-headlight",
+    ];
+    let o = strahl_in(&dir, &args);
     // The png directory does not exist yet: refused before anything is written.
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("png/shot_####.png"), "{}", stderr(&o));
     std::fs::create_dir(dir.join("png")).unwrap();
-    let o = strahl_in(
-        &dir,
-        &[
-            "farm",
-            "slurm",
-            &tri,
-            "-o",
-            "shot_####.exr",
-            "-o",
-            "png/shot_####.png",
-            "--frames",
-            "1-12:2",
-            "--width",
-            "16",
-            "--no-headlight",
-        ],
-    );
+    let o = strahl_in(&dir, &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let lines = stdout_lines(&o);
     assert_eq!(lines, [dir.join("shot.sbatch").display().to_string()]);

@@ -26,6 +26,26 @@ fn render(scene: &str, out: &Path, extra: &[&str]) {
     assert!(o.status.success(), "{args:?}: {}", stderr(&o));
 }
 
+/// Band 1 of 4 of `scene` at 40 × `height`, `spp` samples, to `out`.
+fn band_1_of_4(scene: &str, height: &str, spp: &str, out: &Path) {
+    let o = strahl(&[
+        "render",
+        scene,
+        "--width",
+        "40",
+        "--height",
+        height,
+        "--spp",
+        spp,
+        "--tile",
+        "1/4",
+        "--quiet",
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 fn merge(bands: &[PathBuf], out: &Path) -> Output {
     let mut args: Vec<String> = vec!["merge".into()];
     args.extend(bands.iter().map(|b| b.display().to_string()));
@@ -131,22 +151,7 @@ fn merge_refuses_bands_that_do_not_make_one_image() {
     );
     // Another image size.
     let other_size = dir.join("other_size.exr");
-    let o = strahl(&[
-        "render",
-        &spheres,
-        "--width",
-        "40",
-        "--height",
-        "32",
-        "--spp",
-        "2",
-        "--tile",
-        "1/4",
-        "--quiet",
-        "-o",
-        &name(&other_size),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    band_1_of_4(&spheres, "32", "2", &other_size);
     refused(
         &merge(&[b[0].clone(), other_size.clone(), b[2].clone(), b[3].clone()], &out),
         &out,
@@ -154,22 +159,7 @@ fn merge_refuses_bands_that_do_not_make_one_image() {
     );
     // Other settings: spp.
     let other_spp = dir.join("other_spp.exr");
-    let o = strahl(&[
-        "render",
-        &spheres,
-        "--width",
-        "40",
-        "--height",
-        "30",
-        "--spp",
-        "4",
-        "--tile",
-        "1/4",
-        "--quiet",
-        "-o",
-        &name(&other_spp),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    band_1_of_4(&spheres, "30", "4", &other_spp);
     refused(
         &merge(&[b[0].clone(), other_spp.clone(), b[2].clone(), b[3].clone()], &out),
         &out,

@@ -24,6 +24,40 @@ pub fn name_of<T: Copy + PartialEq>(value: T, choices: &[(&'static str, T)]) -> 
     choices.iter().find(|(_, v)| *v == value).map_or("", |(name, _)| name)
 }
 
+/// Gives an enum of option values its words: `CHOICES`, `name()`,
+/// `FromStr` (the error lists the words, [`one_of`]) and `Display` (the
+/// word). `option_words!(PngTransform, "--png-transform, png_transform=", [("srgb", Srgb), …])`.
+#[macro_export]
+macro_rules! option_words {
+    ($ty:ident, $doc:literal, [$(($word:literal, $variant:ident)),+ $(,)?]) => {
+        impl $ty {
+            #[doc = concat!("The option's words (", $doc, ").")]
+            pub const CHOICES: &'static [(&'static str, $ty)] = &[$(($word, $ty::$variant)),+];
+
+            /// The option's word for this value.
+            #[must_use]
+            pub fn name(self) -> &'static str {
+                $crate::choice::name_of(self, Self::CHOICES)
+            }
+        }
+
+        impl ::std::str::FromStr for $ty {
+            type Err = String;
+
+            /// One of the words; the error lists them.
+            fn from_str(s: &str) -> Result<Self, String> {
+                $crate::choice::one_of(s, Self::CHOICES)
+            }
+        }
+
+        impl ::std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

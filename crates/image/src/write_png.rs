@@ -18,31 +18,7 @@ pub enum PngTransform {
     Linear,
 }
 
-impl PngTransform {
-    /// The option's words (`--png-transform`, `png_transform=`).
-    pub const CHOICES: [(&'static str, PngTransform); 2] =
-        [("srgb", PngTransform::Srgb), ("linear", PngTransform::Linear)];
-
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        crate::choice::name_of(self, &Self::CHOICES)
-    }
-}
-
-impl std::str::FromStr for PngTransform {
-    type Err = String;
-
-    /// "srgb" or "linear"; the error lists them.
-    fn from_str(s: &str) -> Result<Self, String> {
-        crate::choice::one_of(s, &Self::CHOICES)
-    }
-}
-
-impl std::fmt::Display for PngTransform {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+crate::option_words!(PngTransform, "`--png-transform`, `png_transform=`", [("srgb", Srgb), ("linear", Linear)]);
 
 /// One linear channel value → an 8-bit PNG value (NaN reads as 0).
 #[must_use]

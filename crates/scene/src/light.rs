@@ -10,31 +10,11 @@ pub enum LightUnits {
     Raw,
 }
 
-impl LightUnits {
-    /// The option's words (`--light-units`, `light_units=`).
-    pub const CHOICES: [(&'static str, LightUnits); 2] =
-        [("photometric", LightUnits::Photometric), ("raw", LightUnits::Raw)];
-
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        strahl_image::choice::name_of(self, &Self::CHOICES)
-    }
-}
-
-impl std::str::FromStr for LightUnits {
-    type Err = String;
-
-    /// "photometric" or "raw"; the error lists them.
-    fn from_str(s: &str) -> Result<Self, String> {
-        strahl_image::choice::one_of(s, &Self::CHOICES)
-    }
-}
-
-impl std::fmt::Display for LightUnits {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+strahl_image::option_words!(
+    LightUnits,
+    "`--light-units`, `light_units=`",
+    [("photometric", Photometric), ("raw", Raw)]
+);
 
 /// The sheet's light source, world space, linear RGB.
 #[derive(Clone, Debug, PartialEq)]

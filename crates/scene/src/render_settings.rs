@@ -12,31 +12,9 @@ pub enum TextureDecode {
     Raw,
 }
 
-impl std::str::FromStr for TextureDecode {
-    type Err = String;
-
-    /// "srgb" or "raw"; the error lists them.
-    fn from_str(s: &str) -> Result<Self, String> {
-        strahl_image::choice::one_of(s, &Self::CHOICES)
-    }
-}
-
-impl std::fmt::Display for TextureDecode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+strahl_image::option_words!(TextureDecode, "`--texture-decode`, `texture_decode=`", [("srgb", Srgb), ("raw", Raw)]);
 
 impl TextureDecode {
-    /// The option's words (`--texture-decode`, `texture_decode=`).
-    pub const CHOICES: [(&'static str, TextureDecode); 2] =
-        [("srgb", TextureDecode::Srgb), ("raw", TextureDecode::Raw)];
-
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        strahl_image::choice::name_of(self, &Self::CHOICES)
-    }
-
     /// The linear value of every 8-bit texel value (the renderer's lookup
     /// and the exporters' baked textures both read it).
     #[must_use]
