@@ -53,6 +53,7 @@ impl MetricName {
     }
 
     /// The value in `m`; `None` for FLIP when it was not computed.
+    #[must_use]
     pub fn value(self, m: &Metrics) -> Option<f64> {
         match self {
             MetricName::Mse => Some(m.mse),

@@ -58,6 +58,7 @@ impl Rgb8Image {
     }
 
     /// The colour at (x, y).
+    #[must_use]
     pub fn get(&self, x: usize, y: usize) -> [u8; 3] {
         let i = 3 * (y * self.width + x);
         [self.data[i], self.data[i + 1], self.data[i + 2]]

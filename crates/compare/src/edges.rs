@@ -7,6 +7,7 @@ use crate::linear::max_abs3;
 /// The refcase rule's edge test, per pixel: the 3 × 3 neighbourhood (cut at the
 /// image border) of the pixel in `reference` spans, in R, G or B, more than
 /// `edge_jump · (1 + max |ref| of the pixel)`.
+#[must_use]
 pub fn edge_mask(reference: &LinearImage, edge_jump: f32) -> Vec<bool> {
     let (w, h) = (reference.width, reference.height);
     let mut mask = vec![false; w * h];
@@ -35,6 +36,7 @@ pub fn edge_mask(reference: &LinearImage, edge_jump: f32) -> Vec<bool> {
 /// the reference has alpha, where alpha spans more than 0.02 in the 3 × 3
 /// neighbourhood. Both sides of a jump are edge pixels, so `n` = 1 is exactly
 /// those; each further step grows the band by one pixel. `n` = 0: nothing.
+#[must_use]
 pub fn edge_band(reference: &LinearImage, n: usize) -> Vec<bool> {
     let (w, h) = (reference.width, reference.height);
     if n == 0 {

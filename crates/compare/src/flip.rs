@@ -64,6 +64,7 @@ pub struct FlipMap {
 
 impl FlipMap {
     /// Mean over all pixels (0 for an empty map).
+    #[must_use]
     pub fn mean(&self) -> f64 {
         if self.values.is_empty() {
             return 0.0;
@@ -72,6 +73,7 @@ impl FlipMap {
     }
 
     /// Mean over the pixels where `mask` is true; `None` when there are none.
+    #[must_use]
     pub fn mean_over(&self, mask: &[bool]) -> Option<f64> {
         let (mut sum, mut n) = (0.0f64, 0usize);
         for (&v, &m) in self.values.iter().zip(mask) {

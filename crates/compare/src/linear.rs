@@ -18,6 +18,7 @@ pub struct LinearImage {
 
 impl LinearImage {
     /// A black image without alpha.
+    #[must_use]
     pub fn new(width: usize, height: usize) -> Self {
         LinearImage { width, height, rgb: vec![[0.0; 3]; width * height], alpha: None }
     }
@@ -34,20 +35,24 @@ impl LinearImage {
     }
 
     /// Number of pixels.
+    #[must_use]
     pub fn len(&self) -> usize {
         self.width * self.height
     }
 
+    #[must_use]
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
     /// The colour of pixel (x, y).
+    #[must_use]
     pub fn pixel(&self, x: usize, y: usize) -> [f32; 3] {
         self.rgb[y * self.width + x]
     }
 
     /// The image with every channel multiplied by `k` (alpha unchanged).
+    #[must_use]
     pub fn scaled(&self, k: f32) -> LinearImage {
         LinearImage {
             width: self.width,

@@ -41,6 +41,7 @@ pub struct Metrics {
 
 /// Metrics over the pixels where `mask` is true (all pixels without one).
 /// `threshold` is the bound of [`Metrics::frac_over`]; `flip` a per-pixel FLIP map to average.
+#[must_use]
 pub fn compute_metrics(
     test: &LinearImage,
     reference: &LinearImage,

@@ -7,6 +7,7 @@ use crate::LinearImage;
 /// Least-squares k minimising Σ (k·test − ref)² over R, G, B of the pixels where
 /// `mask` is true (all pixels without a mask), skipping non-finite values:
 /// k = Σ t·r / Σ t². `None` when the test is black there.
+#[must_use]
 pub fn fit_scale(test: &LinearImage, reference: &LinearImage, mask: Option<&[bool]>) -> Option<f64> {
     let (mut tr, mut tt) = (0.0f64, 0.0f64);
     for i in 0..test.len().min(reference.len()) {
@@ -72,6 +73,7 @@ pub const HINT_TOLERANCE: f64 = 0.02;
 /// One sentence when TEST/REFERENCE = 1/k is within 2 % of 683, 1/683, π, 1/π,
 /// 4π or 1/(4π), e.g. "TEST is 683× REFERENCE (ratio 683.0000): do the two
 /// disagree on light units (683 lm/W), …?". `None` otherwise.
+#[must_use]
 pub fn unit_hint(k: f64) -> Option<String> {
     if !(k.is_finite() && k > 0.0) {
         return None;

@@ -7,6 +7,7 @@ use crate::report::{CompareReport, Coverage, ImageSummary, ScaleFit};
 
 /// The report as a few aligned lines of text, ending with PASS or FAIL when
 /// bounds were given.
+#[must_use]
 pub fn format_report(r: &CompareReport) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "test       {}", describe(&r.test, "TEST"));

@@ -45,6 +45,7 @@ pub enum Target {
 
 impl Target {
     /// The extension of the main file (without the dot).
+    #[must_use]
     pub fn extension(self) -> &'static str {
         match self {
             Target::PovRay => "pov",

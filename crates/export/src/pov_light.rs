@@ -30,6 +30,7 @@ pub const TINY_FADE: f64 = 1e-9;
 /// * c0 and c2: colour / (2·c0), D = √(c0 / c2), p = 2;
 /// * c1 alone (c2 alone): D tiny, colour / (2·c1·D) (colour / (2·c2·D²));
 /// * c1 and c2: not expressible (`exact` false): c1 is dropped.
+#[must_use]
 pub fn pov_fade(c0: f32, c1: f32, c2: f32, scene_size: f32) -> PovFade {
     let (c0, c1, c2) = (c0 as f64, c1 as f64, c2 as f64);
     let tiny = TINY_FADE * (scene_size as f64).max(1e-30);
@@ -56,6 +57,7 @@ pub fn pov_fade(c0: f32, c1: f32, c2: f32, scene_size: f32) -> PovFade {
 
 impl PovFade {
     /// The factor POV-Ray applies at distance d (for tests and checks).
+    #[must_use]
     pub fn factor(&self, d: f64) -> f64 {
         match self.fade {
             None => self.color_scale,

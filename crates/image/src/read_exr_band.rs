@@ -36,6 +36,7 @@ pub struct ExrBandLayer {
 
 impl ExrBandImage {
     /// The text attribute `name`, if the header has one.
+    #[must_use]
     pub fn text_attribute(&self, name: &str) -> Option<&str> {
         self.text_attributes.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
     }
@@ -43,6 +44,10 @@ impl ExrBandImage {
 
 /// Reads `path`; an error says what is not as strahl writes it (the caller
 /// adds the file name).
+///
+/// # Panics
+///
+/// Never: the beauty channels it looks up are checked to be there first.
 pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Error + Send + Sync>> {
     let file = read_exr_file(path)?;
     let [layer] = file.parts.as_slice() else {

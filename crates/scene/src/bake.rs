@@ -34,6 +34,12 @@ impl Scene {
     /// The same scene with every instance baked into the world-space
     /// triangles (appended after the existing ones, in instance order) and
     /// no meshes or instances left.
+    ///
+    /// # Panics
+    ///
+    /// Only on a bug: the baked parts of a scene [`Scene::try_new`] accepted
+    /// are accepted again.
+    #[must_use]
     pub fn to_baked(&self) -> Scene {
         let mut parts: SceneParts = self.clone().into_parts();
         let mut tris = std::mem::take(&mut parts.triangles);

@@ -24,6 +24,7 @@ pub enum Projection {
 
 impl Camera {
     /// World-space position of the camera (its node's origin).
+    #[must_use]
     pub fn position(&self) -> glam::Vec3 {
         self.world_from_camera.translation.into()
     }

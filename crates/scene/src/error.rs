@@ -25,6 +25,7 @@ pub enum LoadError {
 
 impl LoadError {
     /// The scene file the error is about.
+    #[must_use]
     pub fn path(&self) -> &std::path::Path {
         match self {
             LoadError::Io { path, .. }

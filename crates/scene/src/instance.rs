@@ -20,6 +20,7 @@ pub struct Instance {
 impl Instance {
     /// Mesh `mesh` placed by `object_to_world` (its last row is ignored, as
     /// for glTF node matrices).
+    #[must_use]
     pub fn new(mesh: u32, object_to_world: Mat4) -> Instance {
         let m = Affine3A::from_mat4(object_to_world);
         let det = m.matrix3.determinant();
@@ -30,37 +31,44 @@ impl Instance {
     }
 
     /// Index into [`crate::Scene::meshes`].
+    #[must_use]
     pub fn mesh(&self) -> u32 {
         self.mesh
     }
 
+    #[must_use]
     pub fn object_to_world(&self) -> &Affine3A {
         &self.object_to_world
     }
 
     /// The inverse of [`Instance::object_to_world`]; zero when it has none.
+    #[must_use]
     pub fn world_to_object(&self) -> &Affine3A {
         &self.world_to_object
     }
 
     /// Whether the matrix is finite and invertible (else never hit).
+    #[must_use]
     pub fn is_invertible(&self) -> bool {
         self.normal_to_world != Mat3A::ZERO
     }
 
     /// A negative determinant: the mesh is mirrored, so its winding (and
     /// its geometric normal from the cross product of its edges) flips.
+    #[must_use]
     pub fn is_mirrored(&self) -> bool {
         self.mirrored
     }
 
     /// An object-space point in world space.
+    #[must_use]
     pub fn point_to_world(&self, p: Vec3) -> Vec3 {
         self.object_to_world.transform_point3(p)
     }
 
     /// An object-space normal in world space through the inverse-transpose,
     /// unit length, or zero where that fails.
+    #[must_use]
     pub fn normal_to_world(&self, n: Vec3) -> Vec3 {
         (self.normal_to_world * n).normalize_or_zero()
     }

@@ -53,6 +53,7 @@ pub struct LightOverrides {
 impl LightOverrides {
     /// These overrides with every key `winner` gives replaced by its value
     /// (the node's extras win over the KHR light object's).
+    #[must_use]
     pub fn overridden_by(self, winner: LightOverrides) -> LightOverrides {
         LightOverrides {
             ambient: winner.ambient.or(self.ambient),
@@ -86,6 +87,7 @@ impl LightOverrides {
         }
     }
 
+    #[must_use]
     pub fn is_empty(&self) -> bool {
         *self == LightOverrides::default()
     }
@@ -171,6 +173,7 @@ impl Lightsource {
     }
 
     /// World-space position, `None` for a directional light.
+    #[must_use]
     pub fn position(&self) -> Option<Vec3> {
         match self.kind {
             LightKind::Point { position } | LightKind::Spot { position, .. } => Some(position),
@@ -180,6 +183,7 @@ impl Lightsource {
 
     /// The headlight of a scene without lights: a point light at `position`,
     /// white diffuse and specular, no ambient, f_att = 1.
+    #[must_use]
     pub fn headlight(position: Vec3) -> Self {
         Lightsource {
             name: "headlight".into(),

@@ -65,6 +65,7 @@ pub enum MaterialModel {
 
 impl MaterialModel {
     /// The name `strahl info` shows.
+    #[must_use]
     pub fn label(&self) -> &'static str {
         match self {
             MaterialModel::MetallicRoughness => "metallic-roughness",
@@ -87,11 +88,13 @@ pub enum AlphaMode {
 }
 
 impl AlphaMode {
+    #[must_use]
     pub fn is_opaque(&self) -> bool {
         matches!(self, AlphaMode::Opaque)
     }
 
     /// The name `strahl info` shows.
+    #[must_use]
     pub fn label(&self) -> String {
         match self {
             AlphaMode::Opaque => "OPAQUE".into(),
@@ -165,6 +168,7 @@ impl Material {
     }
 
     /// Whether hits on this material need α (MASK or BLEND).
+    #[must_use]
     pub fn is_non_opaque(&self) -> bool {
         !self.alpha_mode.is_opaque()
     }
@@ -184,6 +188,7 @@ impl Material {
     }
 
     /// The glTF default material (baseColor 1, metallic 1, roughness 1).
+    #[must_use]
     pub fn gltf_default() -> Self {
         Material::from_pbr("default", Vec3::ONE, 1.0, 1.0)
     }
@@ -191,6 +196,7 @@ impl Material {
     /// Phong coefficients at a hit whose interpolated COLOR_0 is
     /// `vertex_color` (white when the primitive has none): the color
     /// multiplies b before the mapping; overridden terms stay as given.
+    #[must_use]
     pub fn phong(&self, vertex_color: Vec3) -> Phong {
         let own =
             Phong { ambient: self.ambient, diffuse: self.diffuse, specular: self.specular, shininess: self.shininess };
@@ -246,6 +252,7 @@ impl MaterialOverrides {
         }
     }
 
+    #[must_use]
     pub fn is_empty(&self) -> bool {
         *self == MaterialOverrides::default()
     }

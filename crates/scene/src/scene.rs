@@ -125,68 +125,81 @@ impl Scene {
     }
 
     /// The parts back, to change and check again.
+    #[must_use]
     pub fn into_parts(self) -> SceneParts {
         self.parts
     }
 
     /// The world-space triangles (everything not instanced).
+    #[must_use]
     pub fn triangles(&self) -> &Triangles {
         &self.parts.triangles
     }
 
     /// World-space corner positions of [`Scene::triangles`].
+    #[must_use]
     pub fn positions(&self) -> &[[Vec3; 3]] {
         &self.parts.triangles.positions
     }
 
     /// The instanced meshes, each once, in object space.
+    #[must_use]
     pub fn meshes(&self) -> &[Triangles] {
         &self.parts.meshes
     }
 
     /// One entry per draw of an instanced mesh.
+    #[must_use]
     pub fn instances(&self) -> &[Instance] {
         &self.parts.instances
     }
 
+    #[must_use]
     pub fn materials(&self) -> &[Material] {
         &self.parts.materials
     }
 
+    #[must_use]
     pub fn textures(&self) -> &[Arc<Texture>] {
         &self.parts.textures
     }
 
     /// Every light of the scene, world space, including the headlight when
     /// one was added.
+    #[must_use]
     pub fn lights(&self) -> &[Lightsource] {
         &self.parts.lights
     }
 
     /// Every camera, in depth-first node order; the automatic camera is the
     /// only entry when the file has none. Never empty.
+    #[must_use]
     pub fn cameras(&self) -> &[Camera] {
         &self.parts.cameras
     }
 
     /// Index into [`Scene::cameras`] of the camera to render from.
+    #[must_use]
     pub fn camera_index(&self) -> usize {
         self.parts.camera
     }
 
     /// Whether any material is MASK or BLEND: only then do rays need the
     /// filtered (any-hit) queries.
+    #[must_use]
     pub fn has_non_opaque(&self) -> bool {
         self.parts.materials.iter().any(|m| m.is_non_opaque())
     }
 
     /// Whether TEXCOORD_0 was kept in the triangles' `uvs0` (see
     /// [`crate::LoadOptions::texcoord0`]).
+    #[must_use]
     pub fn keeps_texcoord0(&self) -> bool {
         self.parts.keeps_texcoord0
     }
 
     /// Whether any material is BLEND.
+    #[must_use]
     pub fn has_blend(&self) -> bool {
         self.parts.materials.iter().any(|m| m.alpha_mode == crate::AlphaMode::Blend)
     }
@@ -194,6 +207,7 @@ impl Scene {
     /// Per triangle: whether its material is MASK or BLEND (what the BVH
     /// build is told, so that it asks about α only there). Empty when
     /// every material is opaque.
+    #[must_use]
     pub fn non_opaque_triangles(&self) -> Vec<bool> {
         if !self.has_non_opaque() {
             return Vec::new();
@@ -203,21 +217,25 @@ impl Scene {
     }
 
     /// The camera to render from.
+    #[must_use]
     pub fn active_camera(&self) -> &Camera {
         &self.parts.cameras[self.parts.camera]
     }
 
     /// Non-fatal problems found while loading, one line each, in the order
     /// they were found; never printed by this crate.
+    #[must_use]
     pub fn warnings(&self) -> &[String] {
         &self.parts.warnings
     }
 
+    #[must_use]
     pub fn stats(&self) -> &SceneStats {
         &self.parts.stats
     }
 
     /// World-space (baked) triangles.
+    #[must_use]
     pub fn triangle_count(&self) -> usize {
         self.parts.triangles.len()
     }
@@ -228,11 +246,13 @@ impl Scene {
     }
 
     /// Triangles the instances draw (each instance counts its mesh).
+    #[must_use]
     pub fn instanced_triangle_count(&self) -> u64 {
         self.parts.instances.iter().map(|i| self.parts.meshes[i.mesh() as usize].len() as u64).sum()
     }
 
     /// Triangles drawn: the baked ones plus every instance's mesh.
+    #[must_use]
     pub fn drawn_triangle_count(&self) -> u64 {
         self.triangle_count() as u64 + self.instanced_triangle_count()
     }

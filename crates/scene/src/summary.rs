@@ -124,6 +124,7 @@ pub struct CameraSummary {
 }
 
 /// Everything `strahl info` reports about a loaded scene.
+#[must_use]
 pub fn summary(scene: &Scene) -> SceneSummary {
     let a3 = |v: Vec3| v.to_array();
     SceneSummary {

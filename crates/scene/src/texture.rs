@@ -57,6 +57,7 @@ pub enum Filter {
 
 impl TextureRef {
     /// uv after the texture transform.
+    #[must_use]
     pub fn transform_uv(&self, uv: Vec2) -> Vec2 {
         self.transform.transform_point2(uv)
     }

@@ -50,15 +50,18 @@ pub struct Triangles {
 }
 
 impl Triangles {
+    #[must_use]
     pub fn len(&self) -> usize {
         self.positions.len()
     }
 
+    #[must_use]
     pub fn is_empty(&self) -> bool {
         self.positions.is_empty()
     }
 
     /// Bounds of all finite corners, or `None` when there are none.
+    #[must_use]
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
@@ -70,6 +73,7 @@ impl Triangles {
     }
 
     /// Bytes held by the arrays.
+    #[must_use]
     pub fn memory_bytes(&self) -> usize {
         self.positions.len() * size_of::<[Vec3; 3]>()
             + self.normals.len() * size_of::<[Vec3; 3]>()

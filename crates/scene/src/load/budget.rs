@@ -64,6 +64,7 @@ pub(crate) fn bytes(root: &Root, plan: &Plan<'_>) -> Need {
 }
 
 /// "1.5 GiB", "300 MiB": a byte count for messages.
+#[must_use]
 pub fn human_bytes(bytes: u64) -> String {
     const GIB: f64 = (1u64 << 30) as f64;
     const MIB: f64 = (1u64 << 20) as f64;
@@ -95,6 +96,7 @@ pub fn parse_bytes(s: &str) -> Result<u64, String> {
 
 /// The memory limit when none is given: three quarters of the machine's
 /// memory (Linux: MemTotal), else 8 GiB.
+#[must_use]
 pub fn default_max_memory() -> u64 {
     let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
         let line = m.lines().find(|l| l.starts_with("MemTotal:"))?;

@@ -103,6 +103,7 @@ pub(crate) fn select(cameras: &[NamedCamera], select: Option<&CameraSelect>) -> 
 /// +Z side at the center of `bounds`, far enough that the bounding sphere
 /// fits the image height (and its width for images at least as wide as
 /// tall). A scene without geometry gets the unit sphere at the origin.
+#[must_use]
 pub fn automatic_camera(bounds: Option<(Vec3, Vec3)>) -> Camera {
     let (center, radius) = match bounds {
         Some((lo, hi)) => ((lo + hi) * 0.5, ((hi - lo) * 0.5).length()),

@@ -81,6 +81,7 @@ pub(crate) fn texture_ref(
 
 /// KHR_texture_transform as one matrix, uv' = T · R · S · uv, with the
 /// extension's rotation matrix [[cos r, sin r], [−sin r, cos r]] (rows).
+#[must_use]
 pub fn khr_texture_transform(offset: Vec2, rotation: f32, scale: Vec2) -> Affine2 {
     let (sin, cos) = rotation.sin_cos();
     let r = Mat2::from_cols(Vec2::new(cos, -sin), Vec2::new(sin, cos));
