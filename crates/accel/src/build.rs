@@ -244,6 +244,11 @@ impl Bvh {
     /// flagged) or one entry per triangle. Flagged triangles are never
     /// pre-split ([`BuildQuality::High`] splits only the others), so each
     /// sits in exactly one leaf slot and a filter sees each hit once.
+    ///
+    /// # Panics
+    ///
+    /// With `u32::MAX` triangles or more, or a `non_opaque` that is neither
+    /// empty nor one flag per triangle.
     pub fn build_flagged(triangles: &[[Vec3; 3]], quality: BuildQuality, non_opaque: &[bool]) -> Bvh {
         assert!(triangles.len() < u32::MAX as usize, "too many triangles");
         assert!(non_opaque.is_empty() || non_opaque.len() == triangles.len(), "one flag per triangle");
@@ -519,6 +524,10 @@ impl Bvh {
     /// [`Bvh::closest_hit`] of every ray in `rays` into `out` (same
     /// length), the same answers, faster: the rays are traced two at a
     /// time with their traversals interleaved.
+    ///
+    /// # Panics
+    ///
+    /// Where `rays` and `out` differ in length.
     pub fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
         assert_eq!(rays.len(), out.len(), "one answer per ray");
         if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {

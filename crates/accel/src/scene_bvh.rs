@@ -287,6 +287,10 @@ impl SceneBvh {
     /// [`SceneBvh::closest_hit`] of every ray into `out` (same length).
     /// (For a scene without instances, [`Bvh::closest_hits`] on
     /// [`SceneBvh::world`] is faster: it interleaves pairs of rays.)
+    ///
+    /// # Panics
+    ///
+    /// Where `rays` and `out` differ in length.
     pub fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<SceneHit>]) {
         assert_eq!(rays.len(), out.len(), "one answer per ray");
         for (ray, o) in rays.iter().zip(out) {

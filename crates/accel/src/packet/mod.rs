@@ -97,6 +97,10 @@ impl Bvh {
     /// rays in the slice are coherent (groups of 8 consecutive rays are
     /// traced as one packet; a group whose directions point into
     /// different octants is traced ray by ray).
+    ///
+    /// # Panics
+    ///
+    /// Where `rays` and `out` differ in length.
     pub fn closest_hits_coherent(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
         assert_eq!(rays.len(), out.len(), "one answer per ray");
         if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 || !self.packets_ok {
@@ -136,6 +140,10 @@ impl Bvh {
     /// `t_max[i]` into `out` (all three the same length): the same
     /// answers, faster for coherent neighbours (shadow rays toward one
     /// light), as [`Bvh::closest_hits_coherent`].
+    ///
+    /// # Panics
+    ///
+    /// Where `rays`, `t_max` and `out` differ in length.
     pub fn occluded_coherent(&self, rays: &[Ray], t_max: &[f32], out: &mut [bool]) {
         assert!(rays.len() == out.len() && rays.len() == t_max.len(), "one limit and one answer per ray");
         if self.nodes.is_empty() || !self.packets_ok {
