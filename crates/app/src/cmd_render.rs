@@ -47,7 +47,7 @@ pub struct RenderArgs {
     pub half: bool,
 
     /// How PNG values are made: srgb (clamp, then the sRGB curve) or linear (round(clamp(I)·255)).
-    #[arg(long, value_name = "TRANSFORM", default_value_t = PngTransform::Srgb, value_parser = crate::scene_args::words(PngTransform::CHOICES))]
+    #[arg(long, default_value_t = PngTransform::Srgb, value_parser = crate::scene_args::words(PngTransform::CHOICES))]
     pub png_transform: PngTransform,
 
     /// Worker threads (default: one per core). The image is the same for any number.

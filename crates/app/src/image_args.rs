@@ -31,7 +31,7 @@ pub struct ImageArgs {
     pub background: Vec3,
 
     /// How base color texels are decoded: srgb (glTF's rule) or raw (value / 255).
-    #[arg(long, value_name = "DECODE", default_value_t = TextureDecode::Srgb, value_parser = words(TextureDecode::CHOICES))]
+    #[arg(long, default_value_t = TextureDecode::Srgb, value_parser = words(TextureDecode::CHOICES))]
     pub texture_decode: TextureDecode,
 }
 

@@ -20,7 +20,7 @@ pub struct SceneArgs {
 
     /// How KHR_lights_punctual intensities are read: photometric divides by
     /// 683 lm/W (Blender's "Standard" export); raw uses them as stored.
-    #[arg(long, value_name = "UNITS", default_value_t = LightUnits::Photometric, value_parser = words(LightUnits::CHOICES))]
+    #[arg(long, default_value_t = LightUnits::Photometric, value_parser = words(LightUnits::CHOICES))]
     pub light_units: LightUnits,
 
     /// Do not add a headlight to a scene that has no light.
