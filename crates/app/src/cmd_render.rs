@@ -47,7 +47,7 @@ pub struct RenderArgs {
     pub half: bool,
 
     /// How PNG values are made: srgb (clamp, then the sRGB curve) or linear (round(clamp(I)·255)).
-    #[arg(long, default_value_t = PngTransform::Srgb, value_parser = crate::scene_args::words(PngTransform::CHOICES))]
+    #[arg(long, default_value_t = PngTransform::Srgb, value_parser = png_transform_words())]
     pub png_transform: PngTransform,
 
     /// Worker threads (default: one per core). The image is the same for any number.
@@ -261,4 +261,15 @@ fn instanced_note(scene: &strahl_scene::Scene) -> String {
         scene.unique_instanced_triangle_count(),
         scene.instances().len()
     )
+}
+
+/// `--png-transform`'s words (strahl-image's), each with its help line.
+fn png_transform_words() -> impl clap::builder::TypedValueParser<Value = PngTransform> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    let help = |t: PngTransform| match t {
+        PngTransform::Srgb => "Clamp to [0, 1], then the sRGB transfer function",
+        PngTransform::Linear => "round(clamp(I) · 255), the original raytracer's plain conversion",
+    };
+    PossibleValuesParser::new(PngTransform::CHOICES.iter().map(|&(name, t)| PossibleValue::new(name).help(help(t))))
+        .try_map(|s| s.parse::<PngTransform>())
 }
