@@ -10,11 +10,12 @@ use strahl_shade::{Pass, Prepared, RenderRequest, Reuse, SETTINGS_ATTRIBUTE, ren
 
 use crate::frames::{self, FrameRange};
 use crate::image_args::ImageArgs;
-use crate::output::{self, ExrHeader, Output, OutputFormat, PngTransform};
+use crate::output::{self, ExrHeader, Output, OutputFormat};
 use crate::progress::Progress;
 use crate::scene_args::{self, SceneArgs};
 use crate::settings::{self, WriteOptions};
 use crate::tile::{self, Tile};
+use strahl_image::PngTransform;
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
@@ -46,7 +47,7 @@ pub struct RenderArgs {
     pub half: bool,
 
     /// How PNG values are made: srgb (clamp, then the sRGB curve) or linear (round(clamp(I)·255)).
-    #[arg(long, value_enum, default_value_t = PngTransform::Srgb)]
+    #[arg(long, default_value_t = PngTransform::Srgb, value_parser = png_transform_words())]
     pub png_transform: PngTransform,
 
     /// Worker threads (default: one per core). The image is the same for any number.
@@ -157,7 +158,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
 
-    // The file is read once, however many frames are rendered.
+    // The file is read and parsed, and its images decoded, once, however
+    // many frames are rendered.
     let file = strahl_scene::SceneFile::read(&args.scene.scene_file)?;
     let mut options = args.scene.load_options();
     options.texcoord0 = args.passes().contains(&Pass::Uv);
@@ -259,4 +261,15 @@ fn instanced_note(scene: &strahl_scene::Scene) -> String {
         scene.unique_instanced_triangle_count(),
         scene.instances().len()
     )
+}
+
+/// `--png-transform`'s words (strahl-image's), each with its help line.
+fn png_transform_words() -> impl clap::builder::TypedValueParser<Value = PngTransform> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    let help = |t: PngTransform| match t {
+        PngTransform::Srgb => "Clamp to [0, 1], then the sRGB transfer function",
+        PngTransform::Linear => "round(clamp(I) · 255), the original raytracer's plain conversion",
+    };
+    PossibleValuesParser::new(PngTransform::CHOICES.iter().map(|&(name, t)| PossibleValue::new(name).help(help(t))))
+        .try_map(|s| s.parse::<PngTransform>())
 }

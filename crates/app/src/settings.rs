@@ -1,11 +1,11 @@
 //! Parsed flags → a checked render job. Everything here is decided before
 //! the scene is loaded, so a typo costs nothing.
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use strahl_scene::Camera;
-use strahl_shade::TextureDecode;
 
-use crate::output::{Output, OutputFormat, PngTransform};
+use crate::output::{Output, OutputFormat};
+use strahl_image::PngTransform;
 
 /// A command-line mistake: exit code 2.
 #[derive(Debug)]
@@ -59,12 +59,7 @@ pub fn check_outputs(paths: &[PathBuf]) -> anyhow::Result<Vec<Output>> {
 }
 
 /// The directory a file will be written into ("." for a bare file name).
-pub fn parent_dir(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
-}
+pub use strahl_image::atomic::parent_dir;
 
 /// The image size from the flags and the camera (see [`strahl_shade::image_size`]).
 pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> anyhow::Result<(u32, u32)> {
@@ -76,21 +71,6 @@ pub fn image_size(width: Option<u32>, height: Option<u32>, camera: &Camera) -> a
 pub struct WriteOptions {
     pub half: bool,
     pub png_transform: PngTransform,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum TextureDecodeArg {
-    Srgb,
-    Raw,
-}
-
-impl From<TextureDecodeArg> for TextureDecode {
-    fn from(a: TextureDecodeArg) -> Self {
-        match a {
-            TextureDecodeArg::Srgb => TextureDecode::Srgb,
-            TextureDecodeArg::Raw => TextureDecode::Raw,
-        }
-    }
 }
 
 #[cfg(test)]

@@ -18,6 +18,8 @@ pub enum PngTransform {
     Linear,
 }
 
+crate::option_words!(PngTransform, "`--png-transform`, `png_transform=`", [("srgb", Srgb), ("linear", Linear)]);
+
 /// One linear channel value → an 8-bit PNG value (NaN reads as 0).
 #[must_use]
 pub fn encode_8bit(c: f32, transform: PngTransform) -> u8 {

@@ -12,6 +12,8 @@ pub enum TextureDecode {
     Raw,
 }
 
+strahl_image::option_words!(TextureDecode, "`--texture-decode`, `texture_decode=`", [("srgb", Srgb), ("raw", Raw)]);
+
 impl TextureDecode {
     /// The linear value of every 8-bit texel value (the renderer's lookup
     /// and the exporters' baked textures both read it).

@@ -86,7 +86,8 @@ fn textured_quad_modulates_the_lit_terms_not_the_emission() {
     m.texture = Some(TextureRef { texture: 0, sampler: Sampler::default(), transform: Affine2::IDENTITY });
     m.emissive = Vec3::new(0.0, 0.0, 0.5);
     let mut s = scene(vec![m], vec![light]);
-    s.textures.push(Texture { name: "t".into(), width: 1, height: 1, texels: vec![[255, 128, 0]], alpha: Vec::new() });
+    s.textures
+        .push(Texture { name: "t".into(), width: 1, height: 1, texels: vec![[255, 128, 0]], alpha: Vec::new() }.into());
     quad(&mut s, 0.0, 1.0, false, 0);
     let t = [1.0, 0.215_860_5, 0.0]; // sRGB 128 decoded
     let (film, pass) = passes_at_center(&s);
@@ -138,9 +139,12 @@ fn a_miss_adds_nothing_and_coverage_stays_in_alpha() {
 }
 
 fn load(rel: &str) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel);
+    load_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel))
+}
+
+fn load_path(path: &Path) -> Scene {
     let options = LoadOptions { headlight: true, texcoord0: true, ..Default::default() };
-    strahl_scene::load(&path, &options).expect("scene loads")
+    strahl_scene::load(path, &options).expect("scene loads")
 }
 
 /// The contract's identities, per pixel, to float rounding.
@@ -172,7 +176,7 @@ fn check_identities(name: &str, scene: &Scene, path: RowPath) {
 #[test]
 fn identities_hold_on_the_refcases_and_the_showcase() {
     for case in ["diffuse_triangle", "specular_shininess", "spheres_flat_smooth", "texture_nearest"] {
-        let scene = load(&format!("tests/refcases/{case}/scene.gltf"));
+        let scene = load_path(&strahl_compare::refcases_dir().join(format!("{case}/scene.gltf")));
         check_identities(case, &scene, RowPath::Packets);
     }
     let showcase = load("scenes/showcase.gltf");
@@ -182,7 +186,7 @@ fn identities_hold_on_the_refcases_and_the_showcase() {
 
 #[test]
 fn the_uv_pass_reads_texcoord_0() {
-    let scene = load("tests/refcases/texture_nearest/scene.gltf");
+    let scene = load_path(&strahl_compare::refcases_dir().join("texture_nearest/scene.gltf"));
     assert!(scene.keeps_texcoord0());
     let settings = RenderSettings { width: 16, height: 16, ..RenderSettings::default() };
     let (film, _) = render_with(&scene, &settings, &[Pass::Uv], None);
@@ -199,7 +203,7 @@ fn the_uv_pass_reads_texcoord_0() {
         assert!(hi - lo > 0.5, "channel {c} spans {lo}..{hi}");
     }
     // Without the uv pass asked for at load, TEXCOORD_0 is not kept.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/refcases/texture_nearest/scene.gltf");
+    let path = strahl_compare::refcases_dir().join("texture_nearest/scene.gltf");
     let plain = strahl_scene::load(&path, &LoadOptions::default()).unwrap();
     assert!(!plain.keeps_texcoord0() && plain.triangles().uvs0.is_empty());
 }
