@@ -14,6 +14,7 @@ mod farm_plan;
 mod frames;
 mod image_args;
 mod interrupt;
+mod numeric_flags;
 mod output;
 mod progress;
 mod scene_args;
@@ -55,10 +56,21 @@ enum Command {
 fn main() -> ExitCode {
     install_panic_hook();
     // Parsed once: farm reads the matches (which flags were given) too.
-    let matches = match Cli::command().try_get_matches() {
+    let command = numeric_flags::accept_leading_minus(Cli::command());
+    let matches = match command.clone().try_get_matches() {
         Ok(matches) => matches,
-        Err(e) => return parse_error(&e),
+        Err(e) => {
+            if let Some(message) = numeric_flags::rewrite_error(&command, &e) {
+                eprintln!("strahl: {message}");
+                return ExitCode::from(2);
+            }
+            return parse_error(&e);
+        }
     };
+    if let Err(message) = numeric_flags::check_matches(&command, &matches) {
+        eprintln!("strahl: {message}");
+        return ExitCode::from(2);
+    }
     let cli = match Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
         // As try_parse would: the message formatted for this command.

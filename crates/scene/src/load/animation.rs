@@ -58,7 +58,7 @@ pub(crate) fn poses_at(
         for (c, channel) in animation.channels.iter().enumerate() {
             let node = channel.target.node.value();
             let Some(node_json) = root.nodes.get(node) else {
-                return Err(format!("{owner} channel {c}: node {node} does not exist"));
+                return Err(format!("{owner} channel {c}: node {node} does not exist, the file has {}", root.nodes.len()));
             };
             let (property, key) = match channel.target.path {
                 Checked::Valid(p @ Property::Translation) => (p, 0u8),
@@ -72,9 +72,13 @@ pub(crate) fn poses_at(
             };
             let s = channel.sampler.value();
             let sampler_json =
-                animation.samplers.get(s).ok_or_else(|| format!("{owner} channel {c}: sampler {s} does not exist"))?;
+                animation.samplers.get(s).ok_or_else(|| {
+                format!("{owner} channel {c}: sampler {s} does not exist, the animation has {}", animation.samplers.len())
+            })?;
             let what = format!("{owner} sampler {s}");
             let sampler = read_sampler(root, buffers, sampler_json, property, &what)?;
+            let target = format!("node {node}{} {}", name_of(node_json), property_name(property));
+            let Some(value) = checked_value(&sampler, property, t, &what, &target, warnings) else { continue };
             if let Some(earlier) = set_by.insert((node, key), a) {
                 conflicts += 1;
                 if first_conflict.is_empty() {
@@ -86,11 +90,11 @@ pub(crate) fn poses_at(
                 }
             }
             let pose = &mut poses[node];
-            match property {
-                Property::Translation => pose.translation = Some(Vec3::from_slice(&sampler.sample(t))),
-                Property::Rotation => pose.rotation = Some(sampler.sample_rotation(t)),
-                Property::Scale => pose.scale = Some(Vec3::from_slice(&sampler.sample(t))),
-                Property::MorphTargetWeights => pose.weights = Some(sampler.sample(t)),
+            match value {
+                Value::Vector(v) if property == Property::Translation => pose.translation = Some(Vec3::from_slice(&v)),
+                Value::Vector(v) if property == Property::Scale => pose.scale = Some(Vec3::from_slice(&v)),
+                Value::Vector(v) => pose.weights = Some(v),
+                Value::Rotation(q) => pose.rotation = Some(q),
             }
         }
     }
@@ -103,6 +107,59 @@ pub(crate) fn poses_at(
         warnings.push(format!("{unknown_paths} animation channel(s) with an unknown target path ignored"));
     }
     Ok(poses)
+}
+
+/// A channel's value at `t`.
+enum Value {
+    Vector(Vec<f32>),
+    Rotation(Quat),
+}
+
+/// The sampler's value at `t`, or `None` (with a warning naming the
+/// sampler, the target and the value) when its keyframes hold a NaN or
+/// infinite number, or when sampling overflows: the channel is not applied
+/// and the node keeps its stored property. A rotation keyframe of zero (or
+/// overflowing) length is taken as the identity, with a warning.
+fn checked_value(
+    sampler: &Sampler,
+    property: Property,
+    t: f32,
+    what: &str,
+    target: &str,
+    warnings: &mut Warnings,
+) -> Option<Value> {
+    let per_key = if sampler.interpolation == Interpolation::CubicSpline { 3 } else { 1 };
+    let keyframe_of = |i: usize| i / sampler.width / per_key;
+    let name = property_name(property);
+    if let Some(i) = sampler.values.iter().position(|v| !v.is_finite()) {
+        warnings.push(format!(
+            "{what} ({target}): keyframe {} holds {}, not a finite number; the channel is not applied (the node keeps its stored {name})",
+            keyframe_of(i),
+            sampler.values[i]
+        ));
+        return None;
+    }
+    if property == Property::Rotation {
+        let bad = (0..sampler.times.len()).find(|&k| {
+            let at = (k * per_key + per_key / 2) * 4;
+            let len = Quat::from_slice(&sampler.values[at..at + 4]).length();
+            !(len.is_finite() && len > 0.0)
+        });
+        if let Some(k) = bad {
+            warnings.push(format!(
+                "{what} ({target}): rotation keyframe {k} has zero length (or overflows); it is taken as the identity rotation"
+            ));
+        }
+        return Some(Value::Rotation(sampler.sample_rotation(t)));
+    }
+    let v = sampler.sample(t);
+    if v.iter().any(|x| !x.is_finite()) {
+        warnings.push(format!(
+            "{what} ({target}): the value at t = {t} overflows the range of f32; the channel is not applied (the node keeps its stored {name})"
+        ));
+        return None;
+    }
+    Some(Value::Vector(v))
 }
 
 /// The animations to apply, in file order.

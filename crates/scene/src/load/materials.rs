@@ -124,7 +124,12 @@ fn map_material(
             if !cutoff.is_finite() {
                 return Err(format!("{owner}: alphaCutoff must be finite, got {cutoff}"));
             }
-            AlphaMode::Mask { cutoff }
+            if cutoff < 0.0 {
+                warnings.push(format!(
+                    "{owner}: alphaCutoff {cutoff} is negative (glTF requires >= 0); taken as 0, so no hit is cut"
+                ));
+            }
+            AlphaMode::Mask { cutoff: cutoff.max(0.0) }
         }
         Checked::Valid(gltf::json::material::AlphaMode::Blend) => AlphaMode::Blend,
         Checked::Valid(gltf::json::material::AlphaMode::Opaque) | Checked::Invalid => AlphaMode::Opaque,

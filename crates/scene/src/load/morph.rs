@@ -56,6 +56,36 @@ pub(crate) fn draw_weights<'a>(
     animated.or(node.weights.as_deref()).or(mesh.weights.as_deref()).unwrap_or(&[])
 }
 
+/// The largest morph weight magnitude used; a weight beyond it is clamped
+/// (warning). glTF puts no bound on weights, but past this a target
+/// moves vertices a thousand times its own deltas: a broken file, not a
+/// pose.
+pub const MAX_MORPH_WEIGHT: f32 = 1000.0;
+
+/// `weights`, checked: a NaN or infinite weight (JSON beyond f32, such as
+/// `1e39`) is taken as 0, and one beyond ±[`MAX_MORPH_WEIGHT`] is clamped
+/// to it; each is one warning naming `owner` and the weight.
+pub(crate) fn checked_weights(weights: &[f32], owner: &str, warnings: &mut super::warnings::Warnings) -> Vec<f32> {
+    weights
+        .iter()
+        .enumerate()
+        .map(|(k, &w)| {
+            if !w.is_finite() {
+                warnings.push(format!(
+                    "{owner}: morph weight {k} is {w}, not a finite number (beyond f32's range); taken as 0"
+                ));
+                0.0
+            } else if w.abs() > MAX_MORPH_WEIGHT {
+                let c = w.clamp(-MAX_MORPH_WEIGHT, MAX_MORPH_WEIGHT);
+                warnings.push(format!("{owner}: morph weight {k} is {w:e}; clamped to {c}"));
+                c
+            } else {
+                w
+            }
+        })
+        .collect()
+}
+
 /// `base + Σ w_k · delta_k` for positions (or normals) of every vertex;
 /// targets without the attribute, and weights past the given ones, add
 /// nothing.

@@ -49,7 +49,7 @@ pub(crate) fn pose_draws(
                     p.targets.len()
                 ));
             }
-            w.to_vec()
+            morph::checked_weights(w, &format!("node {}{}", d.node, name_of(node)), warnings)
         } else {
             Vec::new()
         };
@@ -84,6 +84,16 @@ pub(crate) fn pose_draws(
             if morphing && !p.targets.is_empty() {
                 p.positions = morph::blend(&prim.positions, &prim.targets, &weights, false);
                 p.normals = prim.normals.as_ref().map(|n| morph::blend(n, &prim.targets, &weights, true));
+                let overflowed =
+                    p.positions.iter().zip(&prim.positions).filter(|(m, b)| b.is_finite() && !m.is_finite()).count();
+                if overflowed > 0 {
+                    warnings.push(format!(
+                        "node {}{} mesh {} primitive {k}: its morph weights move {overflowed} vertex position(s) beyond the range of f32; triangles using them are kept but cannot be hit",
+                        d.node,
+                        name_of(node),
+                        d.mesh
+                    ));
+                }
             }
             if let Some(matrices) = &matrices {
                 let what = format!("node {}{} mesh {} primitive {k}", d.node, name_of(node), d.mesh);

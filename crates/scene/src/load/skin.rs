@@ -98,7 +98,7 @@ pub(crate) fn joint_matrices(
         .map(|(joint, inverse_bind)| {
             let j = joint.value();
             if j >= root.nodes.len() {
-                return Err(format!("{what}: joint node {j} does not exist"));
+                return Err(format!("{what}: joint node {j} does not exist, the file has {}", root.nodes.len()));
             }
             let world = match worlds.get(j).copied().flatten() {
                 Some(w) => w,

@@ -95,7 +95,7 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], path: &Path, warnings: &mut Warnings) -
     // Checked above against our own list; gltf-json's would refuse
     // EXT_mesh_gpu_instancing and the ignorable ones.
     root.extensions_required.clear();
-    validate(&root, warnings).map_err(fail)?;
+    validate(&root, json, warnings).map_err(fail)?;
     Ok(Source { root, bin })
 }
 
@@ -142,7 +142,7 @@ fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), String> {
 /// gltf-json's validation (indices in range, enums known, required fields
 /// present). A POSITION without min/max is only a warning: nothing here
 /// reads them.
-fn validate(root: &Root, warnings: &mut Warnings) -> Result<(), String> {
+fn validate(root: &Root, json: &[u8], warnings: &mut Warnings) -> Result<(), String> {
     // gltf-json's own check indexes the POSITION accessor without a bounds
     // check; refuse a bad index first.
     for (m, mesh) in root.meshes.iter().enumerate() {
@@ -165,7 +165,66 @@ fn validate(root: &Root, warnings: &mut Warnings) -> Result<(), String> {
     if hard.is_empty() {
         return Ok(());
     }
-    let shown: Vec<String> = hard.iter().take(5).map(|(p, e)| format!("{p}: {e}")).collect();
+    // gltf-json says only "Index out of bounds": name the index's value and
+    // the size of what it indexes, looked up in the JSON itself.
+    let doc = serde_json::from_slice::<serde_json::Value>(json).ok();
+    let explain = |p: &str, e: &str| match doc.as_ref().and_then(|d| index_out_of_bounds(d, p)) {
+        Some(why) if e == "Index out of bounds" => why,
+        _ => e.to_owned(),
+    };
+    let shown: Vec<String> = hard.iter().take(5).map(|(p, e)| format!("{p}: {}", explain(p, e))).collect();
     let more = if hard.len() > 5 { format!(" (and {} more)", hard.len() - 5) } else { String::new() };
     Err(format!("invalid glTF: {}{more}", shown.join("; ")))
+}
+
+/// The segments of a gltf-json path: `animations[0].channels[1].sampler`
+/// → `animations`, `0`, `channels`, `1`, `sampler`.
+fn path_segments(path: &str) -> Vec<String> {
+    path.split(['.', '['])
+        .map(|s| s.trim_end_matches(']').trim_matches('"').to_owned())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+/// "sampler 5 does not exist, the animation has 1" for the index at
+/// `path`, or `None` when the path is not one this knows.
+fn index_out_of_bounds(doc: &serde_json::Value, path: &str) -> Option<String> {
+    let segments = path_segments(path);
+    let mut value = doc;
+    for s in &segments {
+        value = match s.parse::<usize>() {
+            Ok(i) if value.is_array() => value.get(i)?,
+            _ => value.get(s.as_str())?,
+        };
+    }
+    let index = value.as_u64()?;
+    let last = segments.last()?.as_str();
+    // The field that names the index: `joints[1]` → `joints`.
+    let field = if last.parse::<usize>().is_ok() { segments.get(segments.len() - 2)?.as_str() } else { last };
+    let len = |key: &str| doc.get(key).and_then(|v| v.as_array()).map_or(0, Vec::len);
+    let (noun, count, owner) = match (segments.first().map(String::as_str), field) {
+        (Some("animations"), "sampler") => {
+            let animation = doc.get("animations")?.get(segments.get(1)?.parse::<usize>().ok()?)?;
+            ("sampler", animation.get("samplers").and_then(|v| v.as_array()).map_or(0, Vec::len), "the animation has")
+        }
+        (Some("skins"), "joints") => ("joint node", len("nodes"), "the file has"),
+        (_, "node" | "children" | "nodes" | "skeleton" | "joints") => ("node", len("nodes"), "the file has"),
+        (_, "sampler") => ("sampler", len("samplers"), "the file has"),
+        (_, "skin") => ("skin", len("skins"), "the file has"),
+        (_, "mesh") => ("mesh", len("meshes"), "the file has"),
+        (_, "camera") => ("camera", len("cameras"), "the file has"),
+        (_, "scene") => ("scene", len("scenes"), "the file has"),
+        (_, "material") => ("material", len("materials"), "the file has"),
+        (_, "source") => ("image", len("images"), "the file has"),
+        (_, "index") => ("texture", len("textures"), "the file has"),
+        (_, "bufferView") => ("bufferView", len("bufferViews"), "the file has"),
+        (_, "buffer") => ("buffer", len("buffers"), "the file has"),
+        (_, _) if segments.iter().any(|s| s == "attributes" || s == "targets")
+            || matches!(field, "input" | "output" | "indices" | "inverseBindMatrices") =>
+        {
+            ("accessor", len("accessors"), "the file has")
+        }
+        _ => return None,
+    };
+    Some(format!("{noun} {index} does not exist, {owner} {count}"))
 }
