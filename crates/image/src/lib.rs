@@ -28,7 +28,7 @@ pub mod srgb;
 mod write_exr;
 mod write_png;
 
-pub use read_exr_band::{ExrBandImage, ExrBandLayer, read_exr_band};
+pub use read_exr_band::{ExrBandImage, ExrBandLayer, read_exr_band, read_exr_band_from};
 pub use srgb::{linear_to_srgb, srgb_to_linear};
 pub use write_exr::{ExrBand, ExrLayer, ExrOptions, ExrPrecision, write_exr, write_exr_layers, write_exr_with};
 pub use write_png::{PngTransform, encode_8bit, encode_png, write_png};

@@ -44,6 +44,14 @@ impl ExrBandImage {
 /// Reads `path`; an error says what is not as strahl writes it (the caller
 /// adds the file name).
 pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Error + Send + Sync>> {
+    let file = std::io::BufReader::new(std::fs::File::open(path)?);
+    read_exr_band_from(file)
+}
+
+/// [`read_exr_band`] from a reader (the fuzz target reads bytes in memory).
+pub fn read_exr_band_from(
+    reader: impl std::io::Read + std::io::Seek + Send,
+) -> Result<ExrBandImage, Box<dyn std::error::Error + Send + Sync>> {
     use exr::prelude::AttributeValue;
     let image = exr::prelude::read()
         .no_deep_data()
@@ -51,7 +59,7 @@ pub fn read_exr_band(path: &Path) -> Result<ExrBandImage, Box<dyn std::error::Er
         .all_channels()
         .all_layers()
         .all_attributes()
-        .from_file(path)?;
+        .from_buffered(reader)?;
     let [layer] = image.layer_data.as_slice() else {
         return Err(format!("holds {} parts, not one", image.layer_data.len()).into());
     };

@@ -1,0 +1,6 @@
+//! See `fuzz/harness.rs`: `harness::skin` is this target's body.
+#![no_main]
+#[path = "../harness.rs"]
+mod harness;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| harness::skin(data));
