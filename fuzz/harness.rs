@@ -375,8 +375,19 @@ pub fn alpha(data: &[u8]) {
     load_and_render(&d.gltf(), None);
 }
 
+/// A PNG whose header claims `width` × `height` (colour type
+/// `color_type`, 8 bits) over one row of pixel data.
+pub fn png_header(width: u32, height: u32, color_type: u8) -> Vec<u8> {
+    let mut p = png(1, 1, color_type, 8, &[0; 4]);
+    p[16..20].copy_from_slice(&width.to_be_bytes());
+    p[20..24].copy_from_slice(&height.to_be_bytes());
+    let crc = crc32(&p[12..29]);
+    p[29..33].copy_from_slice(&crc.to_be_bytes());
+    p
+}
+
 /// A PNG with stored (uncompressed) deflate blocks, filter 0 on every row.
-fn png(width: u32, height: u32, color_type: u8, depth: u8, pixels: &[u8]) -> Vec<u8> {
+pub fn png(width: u32, height: u32, color_type: u8, depth: u8, pixels: &[u8]) -> Vec<u8> {
     let row = pixels.len() / height.max(1) as usize;
     let mut raw = Vec::new();
     for r in pixels.chunks(row.max(1)) {

@@ -63,6 +63,79 @@ pub(crate) fn bytes(root: &Root, plan: &Plan<'_>) -> Need {
     Need { bytes, triangles, instanced_triangles: instanced }
 }
 
+/// What the v2 data (animations, morph targets, skins, posed copies) will
+/// take, counted from the accessors before any of it is read.
+#[derive(Debug, Default)]
+pub(crate) struct V2Need {
+    /// Keyframe times and values of every sampler (4 bytes per float).
+    pub animation: u64,
+    /// POSITION and NORMAL deltas of every morph target (24 bytes per
+    /// vertex and target).
+    pub morph: u64,
+    /// Per skinned vertex 8 joints and 8 weights (48 bytes), per joint an
+    /// inverse bind matrix and a joint matrix (128 bytes).
+    pub skin: u64,
+    /// A posed copy of a morphed or skinned mesh per node that draws it:
+    /// positions and normals again (24 bytes per vertex) and the
+    /// per-frame pose of every node (68 bytes).
+    pub posed: u64,
+}
+
+impl V2Need {
+    pub fn total(&self) -> u64 {
+        self.animation.saturating_add(self.morph).saturating_add(self.skin).saturating_add(self.posed)
+    }
+}
+
+/// The v2 data's memory, from the file's accessor counts (every animation,
+/// skin and morph target of the file, whether or not it is used: an upper
+/// bound that needs no walk).
+pub(crate) fn v2_bytes(root: &Root) -> V2Need {
+    let count = |i: usize| root.accessors.get(i).map_or(0, |a| a.count.0);
+    let floats = |i: usize| {
+        let dims = root.accessors.get(i).map_or(0, |a| match a.type_ {
+            Checked::Valid(t) => t.multiplicity() as u64,
+            Checked::Invalid => 0,
+        });
+        count(i).saturating_mul(dims)
+    };
+    let mut need = V2Need::default();
+    for a in &root.animations {
+        for s in &a.samplers {
+            need.animation = need
+                .animation
+                .saturating_add(count(s.input.value()).saturating_add(floats(s.output.value())).saturating_mul(4));
+        }
+    }
+    let mut drawn_by = vec![0u64; root.meshes.len()];
+    for n in &root.nodes {
+        if let Some(m) = n.mesh.and_then(|m| drawn_by.get_mut(m.value())) {
+            *m += 1;
+        }
+    }
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        let skinned = root.nodes.iter().any(|n| n.mesh.map(|i| i.value()) == Some(m) && n.skin.is_some());
+        for p in &mesh.primitives {
+            let vertices = p.attributes.get(&Checked::Valid(Semantic::Positions)).map_or(0, |a| count(a.value()));
+            let targets = p.targets.as_ref().map_or(0, |t| t.len() as u64);
+            need.morph = need.morph.saturating_add(vertices.saturating_mul(targets).saturating_mul(24));
+            if skinned {
+                need.skin = need.skin.saturating_add(vertices.saturating_mul(48));
+            }
+            if targets > 0 || skinned {
+                need.posed = need.posed.saturating_add(vertices.saturating_mul(24).saturating_mul(drawn_by[m]));
+            }
+        }
+    }
+    for skin in &root.skins {
+        need.skin = need.skin.saturating_add((skin.joints.len() as u64).saturating_mul(128));
+    }
+    if !root.animations.is_empty() {
+        need.posed = need.posed.saturating_add((root.nodes.len() as u64).saturating_mul(68));
+    }
+    need
+}
+
 /// "1.5 GiB", "300 MiB": a byte count for messages.
 pub fn human_bytes(bytes: u64) -> String {
     const GIB: f64 = (1u64 << 30) as f64;

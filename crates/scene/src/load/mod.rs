@@ -119,6 +119,25 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
     let files = uri::Files { base, allowed: &options.allow_paths };
     let buffers = buffers::load(root, source.bin, &files).map_err(fail)?;
 
+    // Animation keys, morph targets, skins and posed copies, counted before
+    // any of them is read (the triangles are counted after the walk).
+    let v2 = budget::v2_bytes(root);
+    if let Some(limit) = options.max_memory
+        && v2.total() > limit
+    {
+        return Err(LoadError::OverMemoryLimit {
+            path: path.to_owned(),
+            message: format!(
+                "its animations, morph targets and skins would need about {} (animation keys {}, morph targets {}, skins {}, posed copies {}), counted from its accessors, more than the memory limit of {} (--max-memory)",
+                human_bytes(v2.total()),
+                human_bytes(v2.animation),
+                human_bytes(v2.morph),
+                human_bytes(v2.skin),
+                human_bytes(v2.posed),
+                human_bytes(limit)
+            ),
+        });
+    }
     let scene_index = select_scene(root, options.scene).map_err(fail)?;
     let poses =
         animation::poses_at(root, &buffers, options.time, options.animation.as_ref(), &mut warnings).map_err(fail)?;
@@ -144,12 +163,12 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
     let plan = plan::plan(&walked.draws, root.meshes.len(), json_non_opaque);
     if let Some(limit) = options.max_memory {
         let need = budget::bytes(root, &plan);
-        if need.bytes > limit {
+        if need.bytes.saturating_add(v2.total()) > limit {
             return Err(LoadError::OverMemoryLimit {
                 path: path.to_owned(),
                 message: format!(
-                    "the scene would need about {} for {} triangles ({} of them held once for {} instance(s)), counted from its accessors, more than the memory limit of {} (--max-memory)",
-                    human_bytes(need.bytes),
+                    "the scene would need about {} for {} triangles ({} of them held once for {} instance(s)) and its animation, morph and skin data, counted from its accessors, more than the memory limit of {} (--max-memory)",
+                    human_bytes(need.bytes.saturating_add(v2.total())),
                     need.triangles,
                     need.instanced_triangles,
                     plan.instances.len(),
@@ -195,13 +214,17 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
             files.check_confined(u).map_err(|e| fail(format!("image {i}: {e}")))?;
         }
     }
-    for result in textures::decode_all(root, &buffers, &files, &table.images) {
+    let memory_left = options.max_memory.map(|limit| limit.saturating_sub(budget::bytes(root, &plan).bytes).saturating_sub(v2.total()));
+    for result in textures::decode_all(root, &buffers, &files, &table.images, memory_left) {
         match result {
             Ok(t) => {
                 slot_to_texture.push(Some(textures.len() as u32));
                 textures.push(t);
             }
-            Err(e) => {
+            Err(textures::TextureError::OverMemory(message)) => {
+                return Err(LoadError::OverMemoryLimit { path: path.to_owned(), message });
+            }
+            Err(textures::TextureError::Broken(e)) => {
                 slot_to_texture.push(None);
                 warnings.push(format!("{e}; the materials that use it are rendered without it"));
             }

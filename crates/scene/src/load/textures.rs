@@ -3,12 +3,14 @@
 //! [`Texture`]s.
 use std::collections::HashMap;
 use std::io::Cursor;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::{Affine2, Mat2, Vec2};
 use gltf::json::Root;
 use gltf::json::texture::{MagFilter, WrappingMode};
 use gltf::json::validation::Checked;
 use image::{DynamicImage, ImageDecoder, ImageFormat, ImageReader, Limits};
+
 use rayon::prelude::*;
 
 use super::accessor::Buffers;
@@ -106,13 +108,32 @@ fn map_sampler(s: &gltf::json::texture::Sampler) -> Sampler {
 
 /// Decodes every image in `slots` (in parallel), each once; one result
 /// per slot, so that a broken image can be dropped on its own.
+/// `memory_left`: the bytes that `--max-memory` leaves for decoded
+/// textures; each image's decode buffer and stored texels are taken from
+/// it, from the image's header, before its pixels are decoded. An image
+/// that does not fit is [`TextureError::OverMemory`].
 pub(crate) fn decode_all(
     root: &Root,
     buffers: &Buffers<'_>,
     files: &uri::Files,
     slots: &ImageSlots,
-) -> Vec<Result<Texture, String>> {
-    slots.images.par_iter().zip(&slots.keep_alpha).map(|(&i, &a)| decode_image(root, buffers, files, i, a)).collect()
+    memory_left: Option<u64>,
+) -> Vec<Result<Texture, TextureError>> {
+    let left = AtomicU64::new(memory_left.unwrap_or(u64::MAX));
+    slots
+        .images
+        .par_iter()
+        .zip(&slots.keep_alpha)
+        .map(|(&i, &a)| decode_image(root, buffers, files, i, a, &left))
+        .collect()
+}
+
+/// Why an image was not decoded.
+pub(crate) enum TextureError {
+    /// Missing, corrupt, or over the per-image size limits: a warning.
+    Broken(String),
+    /// More than `--max-memory` leaves: the scene is refused.
+    OverMemory(String),
 }
 
 /// One glTF image as 8-bit RGB: 16-bit channels are rounded to 8 bits,
@@ -124,8 +145,10 @@ fn decode_image(
     files: &uri::Files,
     index: usize,
     keep_alpha: bool,
-) -> Result<Texture, String> {
-    let image = root.images.get(index).ok_or_else(|| format!("image {index} does not exist"))?;
+    memory_left: &AtomicU64,
+) -> Result<Texture, TextureError> {
+    let broken = TextureError::Broken;
+    let image = root.images.get(index).ok_or_else(|| broken(format!("image {index} does not exist")))?;
     let name = match (&image.name, &image.uri) {
         (Some(n), _) => n.clone(),
         (None, Some(u)) => uri::short(u),
@@ -133,31 +156,34 @@ fn decode_image(
     };
     let label = format!("image {index} '{name}'");
     let bytes: std::borrow::Cow<'_, [u8]> = match (&image.uri, &image.buffer_view) {
-        (Some(u), _) => files.read(u).map_err(|e| format!("{label}: {e}"))?.into(),
+        (Some(u), _) => files.read(u).map_err(|e| broken(format!("{label}: {e}")))?.into(),
         (None, Some(v)) => {
             let view = root
                 .buffer_views
                 .get(v.value())
-                .ok_or_else(|| format!("{label}: bufferView {} does not exist", v.value()))?;
+                .ok_or_else(|| broken(format!("{label}: bufferView {} does not exist", v.value())))?;
             let data = buffers
                 .get(view.buffer.value())
-                .ok_or_else(|| format!("{label}: buffer {} does not exist", view.buffer.value()))?;
+                .ok_or_else(|| broken(format!("{label}: buffer {} does not exist", view.buffer.value())))?;
             let start = usize::try_from(view.byte_offset.map_or(0, |o| o.0)).unwrap_or(usize::MAX);
             let len = usize::try_from(view.byte_length.0).unwrap_or(usize::MAX);
             start
                 .checked_add(len)
                 .and_then(|end| data.get(start..end))
-                .ok_or_else(|| format!("{label}: bufferView {} reaches past the end of its buffer", v.value()))?
+                .ok_or_else(|| broken(format!("{label}: bufferView {} reaches past the end of its buffer", v.value())))?
                 .into()
         }
-        (None, None) => return Err(format!("{label} has neither a uri nor a bufferView")),
+        (None, None) => return Err(broken(format!("{label} has neither a uri nor a bufferView"))),
     };
     let format = match image.mime_type.as_ref().map(|m| m.0.as_str()) {
         Some("image/png") => Some(ImageFormat::Png),
         Some("image/jpeg") => Some(ImageFormat::Jpeg),
         _ => None,
     };
-    let image = decode(&bytes, format).map_err(|e| format!("{label}: {e}"))?;
+    let image = decode(&bytes, format, keep_alpha, memory_left).map_err(|e| match e {
+        TextureError::Broken(e) => broken(format!("{label}: {e}")),
+        TextureError::OverMemory(e) => TextureError::OverMemory(format!("{label}: {e}")),
+    })?;
     let (width, height) = (image.width(), image.height());
     if keep_alpha && image.color().has_alpha() {
         let rgba = image.into_rgba8().into_raw();
@@ -172,12 +198,19 @@ fn decode_image(
 /// Decodes PNG or JPEG bytes (the content decides when the MIME type is
 /// absent or wrong), refusing absurd sizes from the header before any
 /// pixel is decoded.
-fn decode(bytes: &[u8], hint: Option<ImageFormat>) -> Result<DynamicImage, String> {
-    let mut reader = ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| e.to_string())?;
+fn decode(
+    bytes: &[u8],
+    hint: Option<ImageFormat>,
+    keep_alpha: bool,
+    memory_left: &AtomicU64,
+) -> Result<DynamicImage, TextureError> {
+    let broken = TextureError::Broken;
+    let mut reader =
+        ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| broken(e.to_string()))?;
     if reader.format().is_none() {
         match hint {
             Some(f) => reader.set_format(f),
-            None => return Err("not a PNG or JPEG image".into()),
+            None => return Err(broken("not a PNG or JPEG image".into())),
         }
     }
     let mut limits = Limits::default();
@@ -185,18 +218,27 @@ fn decode(bytes: &[u8], hint: Option<ImageFormat>) -> Result<DynamicImage, Strin
     // says what the image would need.
     limits.max_alloc = Some(MAX_IMAGE_BYTES * 2);
     reader.limits(limits);
-    let decoder = reader.into_decoder().map_err(|e| format!("cannot decode: {e}"))?;
+    let decoder = reader.into_decoder().map_err(|e| broken(format!("cannot decode: {e}")))?;
     let (w, h) = decoder.dimensions();
     let decoded = decoder.total_bytes();
     if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE || decoded > MAX_IMAGE_BYTES {
-        return Err(format!(
+        return Err(broken(format!(
             "{w}×{h} pixels ({decoded} bytes decoded) is over the limit of {MAX_IMAGE_SIDE}×{MAX_IMAGE_SIDE} and {MAX_IMAGE_BYTES} bytes"
-        ));
+        )));
     }
     if w == 0 || h == 0 {
-        return Err("the image has no pixels".into());
+        return Err(broken("the image has no pixels".into()));
     }
-    DynamicImage::from_decoder(decoder).map_err(|e| format!("cannot decode: {e}"))
+    // The decode buffer plus the stored texels (RGB, and alpha when kept).
+    let stored = u64::from(w) * u64::from(h) * if keep_alpha { 4 } else { 3 };
+    let need = decoded.saturating_add(stored);
+    if memory_left.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |left| left.checked_sub(need)).is_err() {
+        return Err(TextureError::OverMemory(format!(
+            "{w}×{h} pixels would need about {} decoded, more than the memory limit (--max-memory) leaves after the geometry",
+            super::budget::human_bytes(need)
+        )));
+    }
+    DynamicImage::from_decoder(decoder).map_err(|e| broken(format!("cannot decode: {e}")))
 }
 
 #[cfg(test)]
