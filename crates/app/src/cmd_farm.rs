@@ -115,15 +115,20 @@ fn write_scripts(plan: &FarmPlan) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes an executable script (it is small and rewritten whole, so no
-/// temporary file is needed: a failed write is reported, and sbatch is
-/// never run on it).
+/// Writes an executable script through a temporary file and a rename, as
+/// every output: a failed write (a full disk) leaves no partial script for
+/// sbatch to run.
 fn write_script(path: &Path, text: &str) -> anyhow::Result<()> {
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write the batch script", path.display()))?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let _ = std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755));
-    }
+    let temp = crate::interrupt::TempFile::beside(path);
+    std::fs::write(temp.path(), text)
+        .and_then(|()| {
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                std::fs::set_permissions(temp.path(), std::fs::Permissions::from_mode(0o755))?;
+            }
+            temp.persist(path)
+        })
+        .with_context(|| format!("{}: cannot write the batch script", path.display()))?;
     Ok(())
 }

@@ -83,7 +83,7 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         layers.iter().map(|(name, channels, values)| ExrLayer { name, channels, values }).collect();
     let temp = TempFile::beside(&output.path);
     strahl_image::write_exr_layers(temp.path(), width, height, &pixels, &exr_layers, &options)
-        .map_err(|e| anyhow!(e))
+        .map_err(|e| anyhow!("{e}"))
         .and_then(|()| temp.persist(&output.path).context("cannot move the finished file into place"))
         .with_context(|| format!("{}: cannot write the image", output.path.display()))?;
     Ok(ExitCode::SUCCESS)

@@ -56,7 +56,8 @@ pub fn write(film: &Film, output: &Output, options: &WriteOptions, exr: &ExrHead
         }
         OutputFormat::Png => strahl_image::write_png(temp.path(), w, h, pixels, options.png_transform.into()),
     }
-    .map_err(|e| anyhow::anyhow!(e))
+    // The message alone: its source is the same I/O error, said again.
+    .map_err(|e| anyhow::anyhow!("{e}"))
     .and_then(|()| temp.persist(&output.path).context("cannot move the finished file into place"))
     .with_context(|| format!("{}: cannot write the image", output.path.display()))
 }
