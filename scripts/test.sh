@@ -24,6 +24,9 @@ else
   cargo test --workspace --no-fail-fast "$@"
 fi
 
+# The fuzz targets' kept corpora, replayed without cargo-fuzz (seconds).
+bash scripts/fuzz.sh --smoke
+
 for suite in scripts/suite-*.sh; do
   [ -e "$suite" ] || continue
   echo "== $suite" >&2
