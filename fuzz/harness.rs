@@ -38,7 +38,8 @@ impl Bytes<'_> {
     /// A float: mostly small values and the troublemakers (NaN, ±inf, 0,
     /// huge, tiny), sometimes any bit pattern.
     pub fn f32(&mut self) -> f32 {
-        const SPECIAL: [f32; 12] = [0.0, 1.0, -1.0, 0.5, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e30, -1e30, 1e-30, 3e38, -3e38];
+        const SPECIAL: [f32; 12] =
+            [0.0, 1.0, -1.0, 0.5, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e30, -1e30, 1e-30, 3e38, -3e38];
         match self.u8() {
             b @ 0..=127 => (b as f32 - 64.0) / 16.0,
             b @ 128..=191 => SPECIAL[(b as usize - 128) % SPECIAL.len()],
@@ -70,7 +71,7 @@ impl Doc {
         a.len() - 1
     }
     pub fn view(&mut self, bytes: &[u8]) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -117,8 +118,10 @@ impl Doc {
         let cam = self.node(json!({ "camera": 0, "translation": [0, 0, 4] }));
         self.root(cam);
         self.json["extensionsUsed"] = json!(["KHR_lights_punctual"]);
-        self.json["extensions"] = json!({ "KHR_lights_punctual": { "lights": [{ "type": "point", "intensity": 683 }] } });
-        let light = self.node(json!({ "translation": [1, 1, 3], "extensions": { "KHR_lights_punctual": { "light": 0 } } }));
+        self.json["extensions"] =
+            json!({ "KHR_lights_punctual": { "lights": [{ "type": "point", "intensity": 683 }] } });
+        let light =
+            self.node(json!({ "translation": [1, 1, 3], "extensions": { "KHR_lights_punctual": { "light": 0 } } }));
         self.root(light);
         self.json["buffers"] = json!([{ "byteLength": self.bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&self.bin)) }]);
         serde_json::to_vec(&self.json).expect("JSON")
@@ -141,19 +144,19 @@ pub fn base64(data: &[u8]) -> String {
 /// Loads `gltf` (at `time`), and when it loads renders it: no panic, every
 /// pixel finite.
 pub fn load_and_render(gltf: &[u8], time: Option<f32>) {
-    let options = LoadOptions {
-        headlight: true,
-        max_memory: Some(256 << 20),
-        texcoord0: true,
-        time,
-        ..LoadOptions::default()
-    };
+    let options =
+        LoadOptions { headlight: true, max_memory: Some(256 << 20), texcoord0: true, time, ..LoadOptions::default() };
     let Ok(scene) = load_bytes(gltf, Path::new("fuzz.gltf"), Path::new("/nonexistent-strahl-fuzz"), &options) else {
         return;
     };
     let prepared = Prepared::new(scene);
-    let options =
-        RenderOptions { width: Some(8), height: Some(6), spp: 2, passes: Pass::ALL.to_vec(), ..RenderOptions::default() };
+    let options = RenderOptions {
+        width: Some(8),
+        height: Some(6),
+        spp: 2,
+        passes: Pass::ALL.to_vec(),
+        ..RenderOptions::default()
+    };
     let Ok(request) = RenderRequest::new(prepared.scene(), &options) else { return };
     let film = render(&prepared, &request, &|_, _| {}, &AtomicBool::new(false)).expect("never cancelled").film;
     assert!(film.pixels.iter().flatten().all(|v| v.is_finite()), "non-finite pixel");
@@ -196,7 +199,9 @@ pub fn animation(data: &[u8]) {
     let mut samplers = Vec::new();
     let mut channels = Vec::new();
     for _ in 0..1 + b.below(4) {
-        let (path, width, ty) = [("translation", 3, "VEC3"), ("rotation", 4, "VEC4"), ("scale", 3, "VEC3"), ("weights", 2, "SCALAR")][b.below(4)];
+        let (path, width, ty) =
+            [("translation", 3, "VEC3"), ("rotation", 4, "VEC4"), ("scale", 3, "VEC3"), ("weights", 2, "SCALAR")]
+                [b.below(4)];
         let s = sampler(&mut d, &mut b, if path == "weights" { 1 } else { width }, ty);
         // Weights: one scalar per target per value, so twice the keys.
         samplers.push(s);
@@ -239,7 +244,8 @@ pub fn skin(data: &[u8]) {
         }
         joint_nodes.push(node);
     }
-    let mut skin = json!({ "joints": joint_nodes.iter().map(|&n| if b.below(16) == 0 { n + 50 } else { n }).collect::<Vec<_>>() });
+    let mut skin =
+        json!({ "joints": joint_nodes.iter().map(|&n| if b.below(16) == 0 { n + 50 } else { n }).collect::<Vec<_>>() });
     if b.below(3) != 0 {
         let count = if b.below(4) == 0 { b.below(6) } else { n_joints };
         let mut m = Vec::new();
@@ -311,7 +317,8 @@ pub fn morph(data: &[u8]) {
     let weights = b.f32s(n_weights);
     let mut mesh = json!({ "primitives": [prim] });
     let mut node = json!({});
-    let w = Value::from(weights.iter().map(|&w| if w.is_finite() { json!(w) } else { json!(1e39) }).collect::<Vec<_>>());
+    let w =
+        Value::from(weights.iter().map(|&w| if w.is_finite() { json!(w) } else { json!(1e39) }).collect::<Vec<_>>());
     if b.below(2) == 0 {
         mesh["weights"] = w;
     } else {
@@ -340,7 +347,7 @@ pub fn alpha(data: &[u8]) {
         2 => 3,
         _ => 1,
     };
-    let row = (w as usize * channels * depth / 8) as usize;
+    let row = w as usize * channels * depth / 8;
     let pixels: Vec<u8> = (0..h as usize * row).map(|_| b.u8()).collect();
     let png = png(w, h, color_type, depth as u8, &pixels);
     let view = d.view(&png);

@@ -39,7 +39,17 @@ fn names(dir: &Path) -> Vec<String> {
 fn two_renders_to_one_path_leave_one_whole_image() {
     let dir = scratch("one_path");
     let render = |background: &str, out: &Path| {
-        spawn(&["render", "scenes/showcase.gltf", "--width", "160", "-q", "--background", background, "-o", out.to_str().unwrap()])
+        spawn(&[
+            "render",
+            "scenes/showcase.gltf",
+            "--width",
+            "160",
+            "-q",
+            "--background",
+            background,
+            "-o",
+            out.to_str().unwrap(),
+        ])
     };
     // The two images, each alone.
     let (red, blue) = (dir.join("red.exr"), dir.join("blue.exr"));

@@ -90,8 +90,16 @@ fn merge_to_a_full_disk() {
 
 #[test]
 fn export_to_a_full_disk() {
-    check("povray", &["export", "scenes/showcase.gltf", "--to", "povray", "--width", "64", "-o", "@/ex/s.pov"], "full/ex/s");
-    check("mitsuba", &["export", "scenes/showcase.gltf", "--to", "mitsuba", "--width", "64", "-o", "@/ex/s.xml"], "full/ex/s");
+    check(
+        "povray",
+        &["export", "scenes/showcase.gltf", "--to", "povray", "--width", "64", "-o", "@/ex/s.pov"],
+        "full/ex/s",
+    );
+    check(
+        "mitsuba",
+        &["export", "scenes/showcase.gltf", "--to", "mitsuba", "--width", "64", "-o", "@/ex/s.xml"],
+        "full/ex/s",
+    );
 }
 
 #[test]

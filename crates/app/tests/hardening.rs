@@ -3,7 +3,6 @@
 //! clear error line naming the file and the value (exit 1, no output and
 //! no temporary file); a negative numeric flag is refused by name (exit 2).
 #[path = "../../../fuzz/harness.rs"]
-#[allow(dead_code)]
 mod harness;
 
 use std::path::{Path, PathBuf};
@@ -107,7 +106,13 @@ fn non_finite_keyframes_are_warned_and_not_applied() {
             &format!("nan_{path}"),
             &gltf,
             &["--time", "0.5"],
-            &["animation 0 'anim' sampler 0", &format!("node 0 {path}"), "keyframe 1", "not a finite number", "not applied"],
+            &[
+                "animation 0 'anim' sampler 0",
+                &format!("node 0 {path}"),
+                "keyframe 1",
+                "not a finite number",
+                "not applied",
+            ],
         );
     }
 }
@@ -122,7 +127,12 @@ fn a_zero_length_rotation_keyframe_is_warned() {
 fn morph_weights_beyond_f32_or_huge_are_warned() {
     let weights = |w: Value| scene(move |d, node| d.json["nodes"][node]["weights"] = w);
     expect_warning("weight_1e39", &weights(json!([1e39])), &[], &["node 0", "morph weight 0 is inf", "taken as 0"]);
-    expect_warning("weight_1e30", &weights(json!([1e30])), &[], &["node 0", "morph weight 0 is 1e30", "clamped to 1000"]);
+    expect_warning(
+        "weight_1e30",
+        &weights(json!([1e30])),
+        &[],
+        &["node 0", "morph weight 0 is 1e30", "clamped to 1000"],
+    );
 }
 
 #[test]
@@ -180,7 +190,8 @@ fn an_alpha_texture_over_the_memory_limit_is_refused() {
         let view = d.view(&png);
         d.json["images"] = json!([{ "bufferView": view, "mimeType": "image/png" }]);
         d.json["textures"] = json!([{ "source": 0 }]);
-        d.json["materials"] = json!([{ "alphaMode": "BLEND", "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }]);
+        d.json["materials"] =
+            json!([{ "alphaMode": "BLEND", "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }]);
         d.json["meshes"][0]["primitives"][0]["material"] = json!(0);
     });
     expect_error("alpha_texture", &gltf, &["--max-memory", "32M"], &["image 0", "4096×4096", "--max-memory"]);

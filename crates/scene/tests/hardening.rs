@@ -73,7 +73,10 @@ fn morphed(weights: serde_json::Value) -> Gltf {
     let mut g = Gltf::new();
     let pos = g.vec3s(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
     let delta = g.vec3s(&[[1.0, 0.0, 0.0]; 3]);
-    g.push("meshes", json!({ "primitives": [{ "attributes": { "POSITION": pos }, "targets": [{ "POSITION": delta }] }] }));
+    g.push(
+        "meshes",
+        json!({ "primitives": [{ "attributes": { "POSITION": pos }, "targets": [{ "POSITION": delta }] }] }),
+    );
     g.node(json!({ "mesh": 0, "weights": weights }));
     g.scene(&[0]);
     g

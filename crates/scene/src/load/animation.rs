@@ -58,7 +58,10 @@ pub(crate) fn poses_at(
         for (c, channel) in animation.channels.iter().enumerate() {
             let node = channel.target.node.value();
             let Some(node_json) = root.nodes.get(node) else {
-                return Err(format!("{owner} channel {c}: node {node} does not exist, the file has {}", root.nodes.len()));
+                return Err(format!(
+                    "{owner} channel {c}: node {node} does not exist, the file has {}",
+                    root.nodes.len()
+                ));
             };
             let (property, key) = match channel.target.path {
                 Checked::Valid(p @ Property::Translation) => (p, 0u8),
@@ -71,9 +74,11 @@ pub(crate) fn poses_at(
                 }
             };
             let s = channel.sampler.value();
-            let sampler_json =
-                animation.samplers.get(s).ok_or_else(|| {
-                format!("{owner} channel {c}: sampler {s} does not exist, the animation has {}", animation.samplers.len())
+            let sampler_json = animation.samplers.get(s).ok_or_else(|| {
+                format!(
+                    "{owner} channel {c}: sampler {s} does not exist, the animation has {}",
+                    animation.samplers.len()
+                )
             })?;
             let what = format!("{owner} sampler {s}");
             let sampler = read_sampler(root, buffers, sampler_json, property, &what)?;

@@ -214,7 +214,9 @@ pub fn load_bytes(bytes: &[u8], path: &Path, base: &Path, options: &LoadOptions)
             files.check_confined(u).map_err(|e| fail(format!("image {i}: {e}")))?;
         }
     }
-    let memory_left = options.max_memory.map(|limit| limit.saturating_sub(budget::bytes(root, &plan).bytes).saturating_sub(v2.total()));
+    let memory_left = options
+        .max_memory
+        .map(|limit| limit.saturating_sub(budget::bytes(root, &plan).bytes).saturating_sub(v2.total()));
     for result in textures::decode_all(root, &buffers, &files, &table.images, memory_left) {
         match result {
             Ok(t) => {

@@ -219,8 +219,9 @@ fn index_out_of_bounds(doc: &serde_json::Value, path: &str) -> Option<String> {
         (_, "index") => ("texture", len("textures"), "the file has"),
         (_, "bufferView") => ("bufferView", len("bufferViews"), "the file has"),
         (_, "buffer") => ("buffer", len("buffers"), "the file has"),
-        (_, _) if segments.iter().any(|s| s == "attributes" || s == "targets")
-            || matches!(field, "input" | "output" | "indices" | "inverseBindMatrices") =>
+        (_, _)
+            if segments.iter().any(|s| s == "attributes" || s == "targets")
+                || matches!(field, "input" | "output" | "indices" | "inverseBindMatrices") =>
         {
             ("accessor", len("accessors"), "the file has")
         }

@@ -205,8 +205,7 @@ fn decode(
     memory_left: &AtomicU64,
 ) -> Result<DynamicImage, TextureError> {
     let broken = TextureError::Broken;
-    let mut reader =
-        ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| broken(e.to_string()))?;
+    let mut reader = ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| broken(e.to_string()))?;
     if reader.format().is_none() {
         match hint {
             Some(f) => reader.set_format(f),
