@@ -7,7 +7,7 @@ use clap::error::{ContextKind, ContextValue, ErrorKind};
 /// The numeric flags (clap ids) of every subcommand that must not be
 /// negative, and whether 0 is allowed. `--time` and `compare --exposure`
 /// take negative values and are not listed.
-pub const NUMERIC_FLAGS: [(&str, Sign); 14] = [
+pub const NUMERIC_FLAGS: [(&str, Sign); 16] = [
     ("width", Sign::Positive),
     ("height", Sign::Positive),
     ("spp", Sign::Positive),
@@ -22,6 +22,8 @@ pub const NUMERIC_FLAGS: [(&str, Sign); 14] = [
     ("frames", Sign::NonNegative),
     ("tile", Sign::NonNegative),
     ("ignore_edges", Sign::NonNegative),
+    ("camera", Sign::Index),
+    ("animation", Sign::Index),
 ];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,6 +32,14 @@ pub enum Sign {
     Positive,
     /// ≥ 0.
     NonNegative,
+    /// A name or an index ≥ 0: only a value that is a negative number is
+    /// refused (a name may start with `-`).
+    Index,
+}
+
+/// Whether `value` (which starts with `-`) breaks the rule of `sign`.
+fn breaks(sign: Sign, value: &str) -> bool {
+    sign != Sign::Index || value.trim().parse::<f64>().is_ok()
 }
 
 fn sign_of(id: &str) -> Option<Sign> {
@@ -50,6 +60,7 @@ pub fn message(flag: &str, sign: Sign, value: &str) -> String {
     match sign {
         Sign::Positive => format!("`{flag}` must be positive (got {value})"),
         Sign::NonNegative => format!("`{flag}` must not be negative (got {value})"),
+        Sign::Index => format!("`{flag}` must be a name or an index >= 0 (got {value})"),
     }
 }
 
@@ -92,7 +103,7 @@ pub fn check_matches(command: &clap::Command, matches: &clap::ArgMatches) -> Res
         }
         for raw in matches.get_raw(id).into_iter().flatten() {
             let value = raw.to_string_lossy();
-            if value.trim_start().starts_with('-') {
+            if value.trim_start().starts_with('-') && breaks(sign, &value) {
                 return Err(message(&format!("--{long}"), sign, &value));
             }
         }

@@ -231,6 +231,8 @@ fn negative_numeric_flags_are_refused_by_name() {
         (&farm, "--width", "-5", positive),
         (&compare, "--ignore-edges", "-1", non_negative),
         (&compare, "--threshold", "-0.5", positive),
+        (&render, "--camera", "-1", "must be a name or an index >= 0"),
+        (&render, "--animation", "-2", "must be a name or an index >= 0"),
     ];
     for (command, flag, value, rule) in table {
         let mut args = command.to_vec();
