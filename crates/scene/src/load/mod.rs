@@ -43,7 +43,10 @@ pub struct LoadOptions {
     pub headlight: bool,
     /// Refuse, before decoding any geometry, a scene whose triangles would
     /// take more than this many bytes ([`BYTES_PER_TRIANGLE`] each, counted
-    /// from the accessors). `None`: no limit.
+    /// from the accessors), with its animation keys, morph targets, skins
+    /// and posed copies (counted from their accessors before they are
+    /// read) and its decoded textures (from each image's header, before
+    /// its pixels are decoded). `None`: no limit.
     pub max_memory: Option<u64>,
     /// Directories besides the scene file's own directory tree that
     /// external buffers and images may be read from (`--allow-path`). A
