@@ -169,11 +169,19 @@ impl std::fmt::Debug for Bvh {
     }
 }
 
-/// Whether a triangle can ever be hit: finite vertices and non-zero area
-/// (checked in `f64`, where the cross product of `f32` edges is exact
-/// enough to be zero only for truly collinear vertices).
+/// The largest |coordinate| a triangle (or an instance's box) may have to
+/// be in a tree: PLOC merges by surface area in `f32`, and the area of a box
+/// about 2e19 wide overflows, which breaks its pairing (a panic, found by
+/// fuzzing). Beyond it a triangle is treated as non-finite: never hit.
+pub const MAX_COORDINATE: f32 = 1e18;
+
+/// Whether a triangle can ever be hit: vertices within
+/// ±[`MAX_COORDINATE`] and non-zero area (checked in `f64`, where the cross
+/// product of `f32` edges is exact enough to be zero only for truly
+/// collinear vertices).
 pub(crate) fn is_valid(t: &[Vec3; 3]) -> bool {
-    if !(t[0].is_finite() && t[1].is_finite() && t[2].is_finite()) {
+    let inside = |p: Vec3| p.abs().max_element() <= MAX_COORDINATE;
+    if !(inside(t[0]) && inside(t[1]) && inside(t[2])) {
         return false;
     }
     let n = (t[1].as_dvec3() - t[0].as_dvec3()).cross(t[2].as_dvec3() - t[0].as_dvec3());

@@ -87,7 +87,7 @@ mod tlas;
 mod traverse;
 mod watertight;
 
-pub use build::{AnyHit, BuildQuality, Bvh, BvhStats};
+pub use build::{AnyHit, BuildQuality, Bvh, BvhStats, MAX_COORDINATE};
 pub use offset::offset_ray_origin;
 pub use scene_bvh::{Placement, SceneBvh, SceneHit};
 

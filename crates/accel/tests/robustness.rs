@@ -32,6 +32,10 @@ fn degenerate_and_non_finite_triangles_are_ignored() {
         [Vec3::new(-1.0, -1.0, z), Vec3::new(f32::INFINITY, -1.0, z), Vec3::new(0.0, 1.0, z)],
         [Vec3::new(-1.0, -1.0, z), Vec3::new(1.0, -1.0, f32::NEG_INFINITY), Vec3::new(0.0, 1.0, z)],
         [Vec3::splat(f32::NAN); 3],
+        // Finite but past MAX_COORDINATE: PLOC's surface areas would
+        // overflow (a fuzz finding: the build panicked).
+        [Vec3::new(-3e38, 0.0, z), Vec3::new(3e38, 0.0, z), Vec3::new(0.0, 3e38, z)],
+        [Vec3::new(-1.0, -1.0, z), Vec3::new(1.0, -1.0, z), Vec3::new(0.0, 2e18, z)],
     ];
     for quality in BuildQuality::ALL {
         // Only bad triangles: builds, never hits.
@@ -40,14 +44,14 @@ fn degenerate_and_non_finite_triangles_are_ignored() {
         for d in [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [0.3, 0.1, 1.0]] {
             assert_eq!(bvh.closest_hit(&ray([0.0, 0.0, 0.0], d), f32::INFINITY), None);
         }
-        // Mixed: the good one (index 7) is found behind the bad ones, ids kept.
+        // Mixed: the good one (index 9) is found behind the bad ones, ids kept.
         let mut tris = bad.clone();
         tris.push(good);
         tris.extend(bad.iter().copied());
         let bvh = Bvh::build_with(&tris, quality);
         assert_eq!(bvh.stats().triangles, 1);
         let h = bvh.closest_hit(&ray([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]), f32::INFINITY).unwrap();
-        assert_eq!(h.triangle, 7);
+        assert_eq!(h.triangle, bad.len() as u32);
         assert!((h.t - 5.0).abs() < 1e-6);
         // p = (1-u-v) v0 + u v1 + v v2 = (0,0,5)
         let p = good[0] * (1.0 - h.u - h.v) + good[1] * h.u + good[2] * h.v;

@@ -28,14 +28,15 @@ pub(crate) struct Tlas {
 
 impl Tlas {
     /// A tree over `boxes` (world space, `(min, max)`); boxes that are not
-    /// finite or are empty (min > max) are left out, so no query meets
-    /// them. Parallel on the current rayon pool.
+    /// finite, reach past ±`MAX_COORDINATE` or are empty (min > max) are
+    /// left out, so no query meets them. Parallel on the current rayon pool.
     pub fn build(boxes: &[(Vec3, Vec3)]) -> Tlas {
         assert!(boxes.len() < u32::MAX as usize, "too many instances");
         let keep: Vec<u32> = (0..boxes.len() as u32)
             .filter(|&i| {
                 let (lo, hi) = boxes[i as usize];
-                lo.is_finite() && hi.is_finite() && lo.cmple(hi).all()
+                let limit = Vec3::splat(crate::build::MAX_COORDINATE);
+                lo.abs().cmple(limit).all() && hi.abs().cmple(limit).all() && lo.cmple(hi).all()
             })
             .collect();
         if keep.is_empty() {
