@@ -336,6 +336,11 @@ pub fn morph(data: &[u8]) {
 /// cutoff, factor alpha and COLOR_0 alpha from the bytes, over a second
 /// quad behind it.
 pub fn alpha(data: &[u8]) {
+    load_and_render(&alpha_gltf(data), None);
+}
+
+/// [`alpha`]'s file.
+pub fn alpha_gltf(data: &[u8]) -> Vec<u8> {
     let mut b = Bytes(data);
     let mut d = Doc::new();
     let (w, h) = (1 + b.below(4) as u32, 1 + b.below(4) as u32);
@@ -379,7 +384,7 @@ pub fn alpha(data: &[u8]) {
     let m = d.mesh(back);
     let n = d.node(json!({ "mesh": m, "translation": [0.3, 0.2, -1], "scale": [2, 2, 2] }));
     d.root(n);
-    load_and_render(&d.gltf(), None);
+    d.gltf()
 }
 
 /// A PNG whose header claims `width` × `height` (colour type

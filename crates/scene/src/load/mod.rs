@@ -370,6 +370,12 @@ fn report_findings(f: &primitive::Findings, warnings: &mut Warnings) {
             f.non_finite_uvs
         ));
     }
+    if f.bad_colors > 0 {
+        warnings.push(format!(
+            "{} COLOR_0 component(s) are outside [0, 1] or NaN; clamped to [0, 1] (NaN: 1, no tint)",
+            f.bad_colors
+        ));
+    }
     if f.dropped_indices > 0 {
         warnings.push(format!(
             "{} trailing TRIANGLES index(es) that do not make a whole triangle were ignored",

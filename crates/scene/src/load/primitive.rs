@@ -49,6 +49,8 @@ pub(crate) struct Findings {
     pub non_finite_uvs: usize,
     pub missing_uv_sets: Vec<String>,
     pub dropped_indices: usize,
+    /// COLOR_0 components outside [0, 1] (clamped) or NaN (taken as 1).
+    pub bad_colors: usize,
 }
 
 /// Decodes every primitive of mesh `index`; points and lines are skipped
@@ -156,7 +158,14 @@ fn decode_primitive(
     let wants_alpha = materials.materials[material as usize].is_non_opaque();
     let (colors, color_alphas) = match attribute(Semantic::Colors(0)) {
         Some(a) => {
-            let (flat, dims) = accessor::read_floats(root, buffers, a, &[3, 4], &format!("{what} COLOR_0"))?;
+            let (mut flat, dims) = accessor::read_floats(root, buffers, a, &[3, 4], &format!("{what} COLOR_0"))?;
+            // glTF's colours lie in [0, 1]; a NaN is no tint.
+            for c in &mut flat {
+                if !(0.0..=1.0).contains(c) {
+                    findings.bad_colors += 1;
+                    *c = if c.is_nan() { 1.0 } else { c.clamp(0.0, 1.0) };
+                }
+            }
             let v: Vec<Vec3> = flat.chunks_exact(dims).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
             same_count(v.len(), "COLOR_0")?;
             let alphas = (dims == 4 && wants_alpha).then(|| flat.chunks_exact(4).map(|c| c[3]).collect());
