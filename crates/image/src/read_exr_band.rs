@@ -137,6 +137,41 @@ pub fn read_exr_band_from(
     })
 }
 
+/// How much larger than its file an EXR's pixels may decode to: deflate's
+/// limit is about 1032 : 1 (RLE's, which strahl writes, 64 : 1).
+const MAX_EXPANSION: u64 = 2048;
+
+/// Refuses, from the header alone, a file whose header claims more pixels
+/// than its bytes can hold (a fuzz finding: a 853-byte file asked for a
+/// 6 GB allocation): every chunk has an 8-byte entry in the file's offset
+/// table, and the samples cannot decode to more than [`MAX_EXPANSION`]
+/// times the file. Leaves the reader at the start.
+fn check_plausible(
+    reader: &mut (impl std::io::Read + std::io::Seek),
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    use std::io::SeekFrom;
+    let len = reader.seek(SeekFrom::End(0))?;
+    reader.seek(SeekFrom::Start(0))?;
+    let meta = exr::meta::MetaData::read_from_buffered(&mut *reader, false)?;
+    reader.seek(SeekFrom::Start(0))?;
+    for h in &meta.headers {
+        let samples = (h.layer_size.width() as u64)
+            .saturating_mul(h.layer_size.height() as u64)
+            .saturating_mul(h.channels.list.len() as u64);
+        let bytes = samples.saturating_mul(4);
+        if (h.chunk_count as u64).saturating_mul(8) > len || bytes > len.max(1 << 16).saturating_mul(MAX_EXPANSION) {
+            return Err(format!(
+                "its header claims {}×{} pixels in {} channel(s), more than its {len} bytes can hold",
+                h.layer_size.width(),
+                h.layer_size.height(),
+                h.channels.list.len()
+            )
+            .into());
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,39 +259,4 @@ mod tests {
         write_exr_layers(&b, 2, 1, &pixels, &[], &ExrOptions::default()).unwrap();
         assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
     }
-}
-
-/// How much larger than its file an EXR's pixels may decode to: deflate's
-/// limit is about 1032 : 1 (RLE's, which strahl writes, 64 : 1).
-const MAX_EXPANSION: u64 = 2048;
-
-/// Refuses, from the header alone, a file whose header claims more pixels
-/// than its bytes can hold (a fuzz finding: a 853-byte file asked for a
-/// 6 GB allocation): every chunk has an 8-byte entry in the file's offset
-/// table, and the samples cannot decode to more than [`MAX_EXPANSION`]
-/// times the file. Leaves the reader at the start.
-fn check_plausible(
-    reader: &mut (impl std::io::Read + std::io::Seek),
-) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-    use std::io::SeekFrom;
-    let len = reader.seek(SeekFrom::End(0))?;
-    reader.seek(SeekFrom::Start(0))?;
-    let meta = exr::meta::MetaData::read_from_buffered(&mut *reader, false)?;
-    reader.seek(SeekFrom::Start(0))?;
-    for h in &meta.headers {
-        let samples = (h.layer_size.width() as u64)
-            .saturating_mul(h.layer_size.height() as u64)
-            .saturating_mul(h.channels.list.len() as u64);
-        let bytes = samples.saturating_mul(4);
-        if (h.chunk_count as u64).saturating_mul(8) > len || bytes > len.max(1 << 16).saturating_mul(MAX_EXPANSION) {
-            return Err(format!(
-                "its header claims {}×{} pixels in {} channel(s), more than its {len} bytes can hold",
-                h.layer_size.width(),
-                h.layer_size.height(),
-                h.channels.list.len()
-            )
-            .into());
-        }
-    }
-    Ok(())
 }
