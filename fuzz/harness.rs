@@ -178,7 +178,8 @@ fn sampler(d: &mut Doc, b: &mut Bytes<'_>, width: usize, ty: &str) -> Value {
     let n = keys * per_key + b.below(3) - b.below(2).min(keys * per_key);
     let values = b.f32s(n * width);
     let input = d.floats(&times, "SCALAR", keys);
-    let output = d.floats(&values, ty, n);
+    // A SCALAR output (weights) holds `width` scalars per value.
+    let output = d.floats(&values, ty, if ty == "SCALAR" { n * width } else { n });
     json!({ "input": input, "output": output, "interpolation": interpolation })
 }
 
@@ -202,8 +203,8 @@ pub fn animation(data: &[u8]) {
         let (path, width, ty) =
             [("translation", 3, "VEC3"), ("rotation", 4, "VEC4"), ("scale", 3, "VEC3"), ("weights", 2, "SCALAR")]
                 [b.below(4)];
-        let s = sampler(&mut d, &mut b, if path == "weights" { 1 } else { width }, ty);
-        // Weights: one scalar per target per value, so twice the keys.
+        // Weights: one scalar per morph target (two) per value.
+        let s = sampler(&mut d, &mut b, width, ty);
         samplers.push(s);
         let index = if b.below(32) == 0 { samplers.len() + b.below(3) } else { samplers.len() - 1 };
         channels.push(json!({ "sampler": index, "target": { "node": node, "path": path } }));
