@@ -67,13 +67,19 @@ impl ExrSampleType {
 /// Reads every part of `path` (no deep data), at its largest resolution
 /// level.
 pub fn read_exr_file(path: &Path) -> Result<ExrFile, exr::error::Error> {
+    read_exr_from(std::io::BufReader::new(std::fs::File::open(path)?))
+}
+
+/// [`read_exr_file`] from a reader (the band reader's fuzz target reads
+/// bytes in memory).
+pub fn read_exr_from(reader: impl std::io::Read + std::io::Seek + Send) -> Result<ExrFile, exr::error::Error> {
     let image = exr::prelude::read()
         .no_deep_data()
         .largest_resolution_level()
         .all_channels()
         .all_layers()
         .all_attributes()
-        .from_file(path)?;
+        .from_buffered(reader)?;
     let text = |attributes: &exr::meta::attribute::Text, value: &AttributeValue| match value {
         AttributeValue::Text(t) => Some((attributes.to_string(), String::from_utf8_lossy(t.bytes()).into_owned())),
         _ => None,

@@ -46,7 +46,10 @@ pub struct LoadOptions {
     pub headlight: bool,
     /// Refuse, before decoding any geometry, a scene whose triangles would
     /// take more than this many bytes ([`BYTES_PER_TRIANGLE`] each, counted
-    /// from the accessors). `None`: no limit.
+    /// from the accessors), with its animation keys, morph targets, skins
+    /// and posed copies (counted from their accessors before they are
+    /// read) and its decoded textures (from each image's header, before
+    /// its pixels are decoded). `None`: no limit.
     pub max_memory: Option<u64>,
     /// Directories besides the scene file's own directory tree that
     /// external buffers and images may be read from (`--allow-path`). A
@@ -158,7 +161,7 @@ enum StoredBuffer {
 }
 
 /// The decoded images of a file, one result per image slot, made once.
-type DecodedTextures = OnceLock<Vec<Result<Arc<Texture>, String>>>;
+type DecodedTextures = OnceLock<Vec<Result<Arc<Texture>, textures::TextureError>>>;
 
 impl SceneFile {
     /// Reads and parses the file (an unreadable file or an invalid document
@@ -249,6 +252,25 @@ fn build(
 ) -> Result<Scene, LoadError> {
     let Document { root, buffers, path, ref files } = *document;
     let fail = |m: String| LoadError::invalid(path, m);
+    // Animation keys, morph targets, skins and posed copies, counted before
+    // any of them is read (the triangles are counted after the walk).
+    let v2 = budget::v2_bytes(root);
+    if let Some(limit) = options.max_memory
+        && v2.total() > limit
+    {
+        return Err(LoadError::OverMemoryLimit {
+            path: path.to_owned(),
+            message: format!(
+                "its animations, morph targets and skins would need about {} (animation keys {}, morph targets {}, skins {}, posed copies {}), counted from its accessors, more than the memory limit of {} (--max-memory)",
+                human_bytes(v2.total()),
+                human_bytes(v2.animation),
+                human_bytes(v2.morph),
+                human_bytes(v2.skin),
+                human_bytes(v2.posed),
+                human_bytes(limit)
+            ),
+        });
+    }
     let scene_index = select_scene(root, options.scene).map_err(fail)?;
     let poses =
         animation::poses_at(root, buffers, options.time, options.animation.as_ref(), &mut warnings).map_err(fail)?;
@@ -274,12 +296,12 @@ fn build(
     let plan = plan::plan(&walked.draws, root.meshes.len(), json_non_opaque);
     if let Some(limit) = options.max_memory {
         let need = budget::bytes(root, &plan);
-        if need.bytes > limit {
+        if need.bytes.saturating_add(v2.total()) > limit {
             return Err(LoadError::OverMemoryLimit {
                 path: path.to_owned(),
                 message: format!(
-                    "the scene would need about {} for {} triangles ({} of them held once for {} instance(s)), counted from its accessors, more than the memory limit of {} (--max-memory)",
-                    human_bytes(need.bytes),
+                    "the scene would need about {} for {} triangles ({} of them held once for {} instance(s)) and its animation, morph and skin data, counted from its accessors, more than the memory limit of {} (--max-memory)",
+                    human_bytes(need.bytes.saturating_add(v2.total())),
                     need.triangles,
                     need.instanced_triangles,
                     plan.instances.len(),
@@ -325,8 +347,16 @@ fn build(
             files.check_confined(u).map_err(|e| fail(format!("image {i}: {e}")))?;
         }
     }
+    let memory_left = options
+        .max_memory
+        .map(|limit| limit.saturating_sub(budget::bytes(root, &plan).bytes).saturating_sub(v2.total()));
+    // Decoded once per file (the first frame's limit decides; every frame
+    // of a file has the same counts).
     let images = images.get_or_init(|| {
-        textures::decode_all(root, buffers, files, &table.images).into_iter().map(|t| t.map(Arc::new)).collect()
+        textures::decode_all(root, buffers, files, &table.images, memory_left)
+            .into_iter()
+            .map(|t| t.map(Arc::new))
+            .collect()
     });
     for result in images {
         match result {
@@ -334,7 +364,10 @@ fn build(
                 slot_to_texture.push(Some(textures.len() as u32));
                 textures.push(Arc::clone(t));
             }
-            Err(e) => {
+            Err(textures::TextureError::OverMemory(message)) => {
+                return Err(LoadError::OverMemoryLimit { path: path.to_owned(), message: message.clone() });
+            }
+            Err(textures::TextureError::Broken(e)) => {
                 slot_to_texture.push(None);
                 warnings.push(format!("{e}; the materials that use it are rendered without it"));
             }
@@ -473,6 +506,12 @@ fn report_findings(f: &primitive::Findings, warnings: &mut Warnings) {
         warnings.push(format!(
             "{} texture coordinate(s) are NaN or infinite; the texture is read at (0, 0) there",
             f.non_finite_uvs
+        ));
+    }
+    if f.bad_colors > 0 {
+        warnings.push(format!(
+            "{} COLOR_0 component(s) are outside [0, 1] or NaN; clamped to [0, 1] (NaN: 1, no tint)",
+            f.bad_colors
         ));
     }
     if f.dropped_indices > 0 {
