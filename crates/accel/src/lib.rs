@@ -90,7 +90,7 @@ mod traverse;
 mod watertight;
 
 pub use build::{AnyHit, BuildQuality, Bvh, BvhStats, MAX_COORDINATE};
-pub use offset::offset_ray_origin;
+pub use offset::{offset_ray_origin, offset_ray_origin_unit};
 pub use scene_bvh::{Placement, SceneBvh, SceneHit};
 
 /// A ray `origin + t · direction` in world space; `direction` need not be

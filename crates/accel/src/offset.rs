@@ -27,7 +27,16 @@ const INT_SCALE: f32 = 256.0;
 #[inline]
 #[must_use]
 pub fn offset_ray_origin(p: Vec3, n: Vec3) -> Vec3 {
-    let n = n.normalize_or_zero();
+    offset_ray_origin_unit(p, n.normalize_or_zero())
+}
+
+/// [`offset_ray_origin`] for a normal already through
+/// `Vec3::normalize_or_zero` (unit length, or zero), for callers that
+/// normalize several normals at once: the same bits as
+/// `offset_ray_origin(p, n)` for the `n` that was normalized.
+#[inline]
+#[must_use]
+pub fn offset_ray_origin_unit(p: Vec3, n: Vec3) -> Vec3 {
     if n == Vec3::ZERO || !p.is_finite() {
         return p;
     }

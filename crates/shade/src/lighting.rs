@@ -15,19 +15,28 @@ pub struct LightSample {
 impl LightSample {
     /// `None` when p sits exactly on a point light (no direction exists).
     pub fn try_new(light: &Lightsource, p: Vec3) -> Option<Self> {
+        let (sample, exists) = LightSample::toward(light, p);
+        exists.then_some(sample)
+    }
+
+    /// [`LightSample::try_new`] without the early exit (for the column
+    /// loops): the sample, and whether it exists.
+    #[inline(always)]
+    pub(crate) fn toward(light: &Lightsource, p: Vec3) -> (Self, bool) {
         match light.kind {
             LightKind::Point { position } | LightKind::Spot { position, .. } => {
                 let to = position - p;
                 let distance = to.length();
-                (distance > 0.0 && distance.is_finite()).then(|| LightSample { l: to / distance, distance })
+                (LightSample { l: to / distance, distance }, distance > 0.0 && distance.is_finite())
             }
-            LightKind::Directional { direction } => Some(LightSample { l: -direction, distance: f32::INFINITY }),
+            LightKind::Directional { direction } => (LightSample { l: -direction, distance: f32::INFINITY }, true),
         }
     }
 }
 
 /// f_att(d) = 1 / (c0 + c1·d + c2·d²), and 1 where c0 = c1 = c2 = 0.
 /// At d = ∞ (directional lights) any positive c1 or c2 gives 0.
+#[inline]
 pub fn attenuation(light: &Lightsource, d: f32) -> f32 {
     let (c0, c1, c2) = (light.const_att, light.lin_att, light.quad_att);
     if c0 == 0.0 && c1 == 0.0 && c2 == 0.0 {
@@ -56,7 +65,19 @@ pub fn range_window(d: f32, range: f32) -> f32 {
 /// Everything that multiplies the light's diffuse and specular terms at
 /// distance `sample.distance`: f_att, the spot falloff and the range window.
 pub fn light_factor(light: &Lightsource, sample: &LightSample) -> f32 {
-    let mut f = attenuation(light, sample.distance);
+    shape_factor(light, sample, attenuation(light, sample.distance))
+}
+
+/// Whether [`shape_factor`] changes anything for `light` (a spot, or a
+/// range).
+pub(crate) fn has_shape(light: &Lightsource) -> bool {
+    matches!(light.kind, LightKind::Spot { .. }) || light.range.is_some()
+}
+
+/// [`light_factor`] given f_att: times the spot falloff, then the range
+/// window.
+pub(crate) fn shape_factor(light: &Lightsource, sample: &LightSample, f_att: f32) -> f32 {
+    let mut f = f_att;
     if let LightKind::Spot { direction, inner_cone, outer_cone, .. } = light.kind {
         f *= spot_falloff(direction, -sample.l, inner_cone, outer_cone);
     }
@@ -72,10 +93,8 @@ pub fn light_factor(light: &Lightsource, sample: &LightSample) -> f32 {
 /// are unit vectors, n·l > 0.
 #[must_use]
 pub fn phong_terms(n: Vec3, l: Vec3, a: Vec3, light: &Lightsource, phong: &Phong) -> Vec3 {
-    match phong_parts(n, l, a, light, phong) {
-        (diffuse, None) => diffuse, // a matte surface or light
-        (diffuse, Some(specular)) => diffuse + specular,
-    }
+    let n_dot_l = n.dot(l);
+    phong_terms_given(n_dot_l, reflected_dot(n, l, a, n_dot_l), light, phong)
 }
 
 /// [`phong_terms`]' two parts apart: the diffuse term, and the specular
@@ -83,15 +102,40 @@ pub fn phong_terms(n: Vec3, l: Vec3, a: Vec3, light: &Lightsource, phong: &Phong
 #[must_use]
 pub fn phong_parts(n: Vec3, l: Vec3, a: Vec3, light: &Lightsource, phong: &Phong) -> (Vec3, Option<Vec3>) {
     let n_dot_l = n.dot(l);
+    phong_parts_given(n_dot_l, reflected_dot(n, l, a, n_dot_l), light, phong)
+}
+
+/// r·a with r = 2(n·l)n − l, the reflected light direction.
+#[inline(always)]
+pub(crate) fn reflected_dot(n: Vec3, l: Vec3, a: Vec3, n_dot_l: f32) -> f32 {
+    let r = 2.0 * n_dot_l * n - l;
+    r.dot(a)
+}
+
+/// [`phong_parts`] from n·l and r·a (the column loops compute those).
+#[inline]
+pub(crate) fn phong_parts_given(
+    n_dot_l: f32,
+    r_dot_a: f32,
+    light: &Lightsource,
+    phong: &Phong,
+) -> (Vec3, Option<Vec3>) {
     let diffuse = light.diffuse * phong.diffuse * n_dot_l;
     let specular = light.specular * phong.specular;
     if specular == Vec3::ZERO {
         return (diffuse, None);
     }
-    let r = 2.0 * n_dot_l * n - l;
-    let r_dot_a = r.dot(a);
     let highlight = if r_dot_a > 0.0 { r_dot_a.powf(phong.shininess) } else { 0.0 };
     (diffuse, Some(specular * highlight))
+}
+
+/// [`phong_terms`] from n·l and r·a.
+#[inline]
+pub(crate) fn phong_terms_given(n_dot_l: f32, r_dot_a: f32, light: &Lightsource, phong: &Phong) -> Vec3 {
+    match phong_parts_given(n_dot_l, r_dot_a, light, phong) {
+        (diffuse, None) => diffuse, // a matte surface or light
+        (diffuse, Some(specular)) => diffuse + specular,
+    }
 }
 
 #[cfg(test)]

@@ -10,6 +10,8 @@
 use glam::Vec3;
 use strahl_accel::{Hit, Ray};
 
+use crate::hit_columns::{HitColumns, LightColumns};
+use crate::lighting::{has_shape, phong_terms_given, shape_factor};
 use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, Surface, add_scaled, average_into, modulate};
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows
@@ -18,6 +20,9 @@ use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, Surface, add_scaled,
 pub(crate) struct PacketScratch {
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
+    /// The hits in columns, and one light's columns for them.
+    columns: HitColumns,
+    light: LightColumns,
     /// Per hit, in ray order: the surface and its color so far.
     surfaces: Vec<Surface>,
     colors: Vec<Vec3>,
@@ -47,6 +52,8 @@ impl PacketScratch {
                 + size_of::<(Vec3, u32)>()
                 + size_of::<(Vec3, f32)>()
                 + pass_channels * size_of::<f32>())
+            + HitColumns::bytes(CHUNK_RAYS)
+            + LightColumns::bytes(CHUNK_RAYS)
             + pass_channels * size_of::<f32>()) as u64
     }
 }
@@ -66,35 +73,56 @@ impl Renderer<'_> {
             sc.hits.resize(end - start, None);
             self.bvh.world().closest_hits_coherent(&sc.rays, f32::INFINITY, &mut sc.hits);
 
+            let tris = self.scene.triangles();
+            sc.columns.fill(tris, &sc.rays, &sc.hits);
             sc.surfaces.clear();
             sc.colors.clear();
             sc.passes.clear();
-            for (ray, hit) in sc.rays.iter().zip(&sc.hits) {
-                if let Some(hit) = hit {
-                    let s = self.surface(ray, None, hit);
-                    let ambient = self.ambient(&s);
-                    if c > 0 {
-                        let at = sc.passes.len();
-                        sc.passes.resize(at + c, 0.0);
-                        self.begin_passes(&s, ray.origin, &mut sc.passes[at..]).ambient(ambient);
-                    }
-                    sc.colors.push(ambient);
-                    sc.surfaces.push(s);
+            for (ray, _) in sc.rays.iter().zip(&sc.hits).filter(|(_, hit)| hit.is_some()) {
+                let i = sc.surfaces.len();
+                let (triangle, w) = sc.columns.triangle(i);
+                let cols = &sc.columns;
+                let s = Surface {
+                    instance: None,
+                    triangle,
+                    w,
+                    p: cols.p.get(i),
+                    geometric: cols.geometric.get(i),
+                    n: cols.n.get(i),
+                    a: cols.a.get(i),
+                    phong: self.phong_of(tris, triangle as usize, w),
+                };
+                let ambient = self.ambient(&s);
+                if c > 0 {
+                    let at = sc.passes.len();
+                    sc.passes.resize(at + c, 0.0);
+                    self.begin_passes(&s, ray.origin, &mut sc.passes[at..]).ambient(ambient);
                 }
+                sc.colors.push(ambient);
+                sc.surfaces.push(s);
             }
             for (index, light) in self.scene.lights().iter().enumerate() {
                 sc.shadow.clear();
                 sc.t_max.clear();
                 sc.terms.clear();
                 sc.pass_terms.clear();
+                sc.columns.light(light, &mut sc.light);
+                let shaped = has_shape(light);
+                let lc = &sc.light;
                 for (i, s) in sc.surfaces.iter().enumerate() {
-                    if let Some(term) = self.light_term(s, light) {
-                        sc.shadow.push(term.shadow_ray);
-                        sc.t_max.push(term.t_max);
-                        sc.terms.push((term.color, i as u32));
-                        if c > 0 {
-                            sc.pass_terms.push((term.l, term.f));
-                        }
+                    if !lc.candidate[i] {
+                        continue;
+                    }
+                    let (sample, shadow_ray) = lc.sample(i);
+                    let f = if shaped { shape_factor(light, &sample, lc.f_att[i]) } else { lc.f_att[i] };
+                    if f == 0.0 {
+                        continue;
+                    }
+                    sc.shadow.push(shadow_ray);
+                    sc.t_max.push(lc.t_max[i]);
+                    sc.terms.push((f * phong_terms_given(lc.n_dot_l[i], lc.r_dot_a[i], light, &s.phong), i as u32));
+                    if c > 0 {
+                        sc.pass_terms.push((sample.l, f));
                     }
                 }
                 *shadow_rays += sc.shadow.len() as u64;

@@ -13,9 +13,10 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use strahl_accel::{Hit, Ray, SceneBvh, SceneHit, offset_ray_origin};
-use strahl_scene::{AlphaMode, Instance, Lightsource, MaterialModel, Phong, Scene, Triangles};
+use strahl_scene::{AlphaMode, Instance, Lightsource, Material, MaterialModel, Phong, Scene, Triangles};
 
 use crate::alpha::{self, MAX_LAYERS};
+use crate::lanes::WIDTH;
 use crate::lighting::{LightSample, light_factor, phong_parts, phong_terms};
 use crate::packet_row::PacketScratch;
 use crate::passes::{HitPasses, PassLayout, split_layers};
@@ -143,14 +144,50 @@ struct RowScratch {
 }
 
 /// A hit's point and normals in world space.
-struct WorldPoint {
+pub(crate) struct WorldPoint {
     /// World-space hit point.
-    p: Vec3,
+    pub p: Vec3,
     /// Unit geometric normal in world space, in the orientation of the
     /// triangle's winding (zero for a degenerate triangle).
-    geometric: Vec3,
+    pub geometric: Vec3,
     /// Interpolated vertex normal in world space, unit length or zero.
-    interpolated: Vec3,
+    pub interpolated: Vec3,
+}
+
+impl WorldPoint {
+    /// A world-space triangle's point and normals at barycentrics `w`
+    /// (vertex positions `v`, vertex normals `normals`).
+    #[inline(always)]
+    pub(crate) fn interpolate(v: &[Vec3; 3], normals: &[Vec3; 3], w: Vec3) -> WorldPoint {
+        let [v0, v1, v2] = *v;
+        let p = v0 * w.x + v1 * w.y + v2 * w.z;
+        let geometric = (v1 - v0).cross(v2 - v0).normalize_or_zero();
+        let [n0, n1, n2] = *normals;
+        let interpolated = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
+        WorldPoint { p, geometric, interpolated }
+    }
+}
+
+/// The barycentric weights of v0, v1, v2 at a hit's (u, v).
+#[inline(always)]
+pub(crate) fn barycentric(u: f32, v: f32) -> Vec3 {
+    Vec3::new(1.0 - u - v, u, v)
+}
+
+/// Step 2: the shading normal n (the interpolated one, or the geometric
+/// one where that is zero) turned toward the eye, and the unit direction
+/// a toward the eye, for a ray of direction `direction`.
+#[inline(always)]
+pub(crate) fn facing(interpolated: Vec3, geometric: Vec3, direction: Vec3) -> (Vec3, Vec3) {
+    let mut n = interpolated;
+    if n == Vec3::ZERO {
+        n = geometric;
+    }
+    let a = -direction.normalize();
+    if n.dot(a) < 0.0 {
+        n = -n;
+    }
+    (n, a)
 }
 
 /// Everything one pixel needs, shared read-only by all threads.
@@ -177,18 +214,18 @@ pub(crate) struct Renderer<'a> {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Surface {
     /// The instance hit (`None`: a world-space triangle).
-    instance: Option<u32>,
+    pub instance: Option<u32>,
     /// Index into that instance's mesh, or into the world-space triangles.
-    triangle: u32,
+    pub triangle: u32,
     /// Barycentric weights of v0, v1, v2.
-    w: Vec3,
+    pub w: Vec3,
     /// World-space point, unit geometric normal, unit shading normal
     /// turned toward the eye, unit direction toward the eye.
-    p: Vec3,
-    geometric: Vec3,
-    n: Vec3,
-    a: Vec3,
-    phong: Phong,
+    pub p: Vec3,
+    pub geometric: Vec3,
+    pub n: Vec3,
+    pub a: Vec3,
+    pub phong: Phong,
 }
 
 /// One light's contribution to a surface, if its shadow ray is clear.
@@ -251,9 +288,22 @@ impl<'a> Renderer<'a> {
     pub fn camera_rays(&self, j: u32, start: usize, end: usize, rays: &mut Vec<Ray>) {
         let spp = self.spp();
         rays.clear();
-        for k in start..end {
+        let sample = |k: usize| {
             let (i, s) = ((k / spp) as u32, (k % spp) as u32);
             let (u, v) = self.sampler.offset(i, j, s);
+            (i, u, v)
+        };
+        let mut k = start;
+        while k + WIDTH <= end {
+            let (a, b, c, d) = (sample(k), sample(k + 1), sample(k + 2), sample(k + 3));
+            match self.camera.rays4([a.0, b.0, c.0, d.0], j, [a.1, b.1, c.1, d.1], [a.2, b.2, c.2, d.2]) {
+                Some(four) => rays.extend_from_slice(&four),
+                None => break,
+            }
+            k += WIDTH;
+        }
+        for k in k..end {
+            let (i, u, v) = sample(k);
             rays.push(self.camera.ray(i, j, u, v));
         }
     }
@@ -542,48 +592,39 @@ impl<'a> Renderer<'a> {
     /// winding.
     #[inline(always)]
     fn world_point(tris: &Triangles, instance: Option<&Instance>, t: usize, w: Vec3) -> WorldPoint {
-        let [v0, v1, v2] = tris.positions[t];
-        let p = v0 * w.x + v1 * w.y + v2 * w.z;
-        let geometric = (v1 - v0).cross(v2 - v0).normalize_or_zero();
         let mut normals = tris.normals[t];
-        let p = match instance {
-            None => p,
-            Some(i) => {
-                normals = normals.map(|n| i.normal_to_world(n));
-                i.point_to_world(p)
-            }
-        };
-        let [n0, n1, n2] = normals;
-        let interpolated = (n0 * w.x + n1 * w.y + n2 * w.z).normalize_or_zero();
-        let geometric = instance.map_or(geometric, |i| i.normal_to_world(geometric));
-        WorldPoint { p, geometric, interpolated }
+        if let Some(i) = instance {
+            normals = normals.map(|n| i.normal_to_world(n));
+        }
+        let mut point = WorldPoint::interpolate(&tris.positions[t], &normals, w);
+        if let Some(i) = instance {
+            point.p = i.point_to_world(point.p);
+            point.geometric = i.normal_to_world(point.geometric);
+        }
+        point
     }
 
     /// Steps 1–2: the hit point, its normals (the interpolated one turned
     /// toward the eye), and its Phong coefficients; `instance` is the
     /// instance hit (`None`: a world-space triangle).
     pub fn surface(&self, ray: &Ray, instance: Option<u32>, hit: &Hit) -> Surface {
-        let scene = self.scene;
         let (tris, inst) = self.triangles_of(instance);
         let t = hit.triangle as usize;
-        let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
+        let w = barycentric(hit.u, hit.v);
         let WorldPoint { p, geometric, interpolated } = Self::world_point(tris, inst, t, w);
+        let (n, a) = facing(interpolated, geometric, ray.direction);
+        Surface { instance, triangle: hit.triangle, w, p, geometric, n, a, phong: self.phong_of(tris, t, w) }
+    }
 
-        let mut n = interpolated;
-        if n == Vec3::ZERO {
-            n = geometric;
-        }
-        let a = -ray.direction.normalize();
-        if n.dot(a) < 0.0 {
-            n = -n;
-        }
-
-        let material = &scene.materials()[tris.material_ids[t] as usize];
+    /// The Phong coefficients of triangle `t` of `tris` at barycentrics `w`.
+    #[inline]
+    pub(crate) fn phong_of(&self, tris: &Triangles, t: usize, w: Vec3) -> Phong {
+        let material = &self.scene.materials()[tris.material_ids[t] as usize];
         let vertex_color = match tris.colors.get(t) {
             Some(c) => interpolate3(c, w),
             None => Vec3::ONE,
         };
-        Surface { instance, triangle: hit.triangle, w, p, geometric, n, a, phong: material.phong(vertex_color) }
+        material.phong(vertex_color)
     }
 
     /// Step 6's ambient term: over every light, visible or not.
@@ -615,11 +656,23 @@ impl<'a> Renderer<'a> {
 
     /// Steps 7–8's inputs: the texture color T where the material has a
     /// base color texture, and the emission.
+    #[inline]
     pub fn texture_and_emission(&self, s: &Surface) -> (Option<Vec3>, Vec3) {
         let scene = self.scene;
         let (tris, _) = self.triangles_of(s.instance);
         let t = s.triangle as usize;
         let material = &scene.materials()[tris.material_ids[t] as usize];
+        if material.texture.is_none() && material.emissive_texture.is_none() {
+            return (None, material.emissive);
+        }
+        self.sampled_texture_and_emission(s, tris, material)
+    }
+
+    /// [`Renderer::texture_and_emission`] for a material with a texture.
+    #[inline(never)]
+    fn sampled_texture_and_emission(&self, s: &Surface, tris: &Triangles, material: &Material) -> (Option<Vec3>, Vec3) {
+        let scene = self.scene;
+        let t = s.triangle as usize;
         let texture = material.texture.as_ref().map(|tex| {
             let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
             self.base_decode.sample(&scene.textures()[tex.texture as usize], tex, uv)
@@ -663,7 +716,8 @@ pub(crate) fn average_into(out: &mut [f32], sums: &mut [f32], spp: usize) {
 /// origin is moved off the surface along the geometric normal, on the
 /// light's side, so that the triangle cannot shadow itself; a light at a
 /// finite distance is aimed at (t = 1 is the light's position).
-fn shadow_ray(p: Vec3, geometric: Vec3, sample: &LightSample) -> (Ray, f32) {
+#[inline(always)]
+pub(crate) fn shadow_ray(p: Vec3, geometric: Vec3, sample: &LightSample) -> (Ray, f32) {
     let side = if geometric.dot(sample.l) >= 0.0 { geometric } else { -geometric };
     let origin = offset_ray_origin(p, side);
     if sample.distance.is_infinite() {

@@ -1,0 +1,275 @@
+//! A chunk's hits in columns (structure of arrays), for the packet row
+//! renderer: Shading steps 1–5 (the hit frame, then per light its
+//! direction, attenuation, shadow ray and the dot products of the Phong
+//! terms) run four hits at a time in SIMD lanes (`lanes.rs`), with the
+//! operations of the one-hit functions in `render.rs` and `lighting.rs` in
+//! the same order, so the bits are the same (the render tests compare the
+//! two row renderers bit for bit). What cannot run in lanes (the material
+//! and its `powf`, the spot cone, the origin offset's bit steps) stays per
+//! hit.
+use glam::Vec3;
+use strahl_accel::{Hit, Ray, offset_ray_origin_unit};
+use strahl_scene::{LightKind, Lightsource, Triangles};
+
+use crate::lanes::{F4, M4, V3, WIDTH};
+use crate::lighting::LightSample;
+use crate::render::barycentric;
+
+/// A column of vectors: x, y and z apart, padded to whole lane groups.
+#[derive(Default)]
+pub(crate) struct Column3 {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl Column3 {
+    /// Exactly `n` entries (all zero), for the lane loops to overwrite.
+    fn set_len(&mut self, n: usize) {
+        for c in [&mut self.x, &mut self.y, &mut self.z] {
+            c.clear();
+            c.resize(n, 0.0);
+        }
+    }
+
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> Vec3 {
+        Vec3::new(self.x[i], self.y[i], self.z[i])
+    }
+
+    /// Lane group `i..i + WIDTH`.
+    #[inline(always)]
+    fn load(&self, i: usize) -> V3 {
+        V3 { x: F4::from_slice(&self.x[i..]), y: F4::from_slice(&self.y[i..]), z: F4::from_slice(&self.z[i..]) }
+    }
+
+    #[inline(always)]
+    fn store(&mut self, i: usize, v: V3) {
+        v.x.write_to_slice(&mut self.x[i..]);
+        v.y.write_to_slice(&mut self.y[i..]);
+        v.z.write_to_slice(&mut self.z[i..]);
+    }
+
+    #[inline(always)]
+    fn store_lane(&mut self, i: usize, v: Vec3) {
+        self.x[i] = v.x;
+        self.y[i] = v.y;
+        self.z[i] = v.z;
+    }
+
+    fn bytes(n: usize) -> usize {
+        3 * n * size_of::<f32>()
+    }
+}
+
+/// Corner `k` of four triangles into lanes.
+#[inline(always)]
+fn corner(t: &[&[Vec3; 3]; WIDTH], k: usize) -> V3 {
+    V3 {
+        x: F4::new(t[0][k].x, t[1][k].x, t[2][k].x, t[3][k].x),
+        y: F4::new(t[0][k].y, t[1][k].y, t[2][k].y, t[3][k].y),
+        z: F4::new(t[0][k].z, t[1][k].z, t[2][k].z, t[3][k].z),
+    }
+}
+
+/// Four vectors into lanes.
+#[inline(always)]
+fn gather(v: &[Vec3]) -> V3 {
+    V3 {
+        x: F4::new(v[0].x, v[1].x, v[2].x, v[3].x),
+        y: F4::new(v[0].y, v[1].y, v[2].y, v[3].y),
+        z: F4::new(v[0].z, v[1].z, v[2].z, v[3].z),
+    }
+}
+
+/// A chunk's hits, in ray order, and the frames the lane loops compute for
+/// them. Columns are padded to whole lane groups (with copies of the last
+/// hit); the padding's results are never read.
+#[derive(Default)]
+pub(crate) struct HitColumns {
+    len: usize,
+    hits: Vec<Hit>,
+    directions: Vec<Vec3>,
+    /// Steps 1–2: the world point, unit geometric normal, shading normal
+    /// toward the eye and unit direction toward the eye.
+    pub p: Column3,
+    pub geometric: Column3,
+    pub n: Column3,
+    pub a: Column3,
+}
+
+impl HitColumns {
+    /// Bytes held with up to `n` hits.
+    pub(crate) fn bytes(n: usize) -> usize {
+        let n = n.next_multiple_of(WIDTH);
+        n * (size_of::<Hit>() + size_of::<Vec3>()) + 4 * Column3::bytes(n)
+    }
+
+    /// The `i`-th hit's triangle and barycentrics.
+    pub fn triangle(&self, i: usize) -> (u32, Vec3) {
+        let hit = &self.hits[i];
+        (hit.triangle, barycentric(hit.u, hit.v))
+    }
+
+    /// Takes the hits of `rays` (world-space triangles of `tris`), in ray
+    /// order, and computes their frames.
+    pub fn fill(&mut self, tris: &Triangles, rays: &[Ray], hits: &[Option<Hit>]) {
+        self.hits.clear();
+        self.directions.clear();
+        for (ray, hit) in rays.iter().zip(hits) {
+            if let Some(hit) = hit {
+                self.hits.push(*hit);
+                self.directions.push(ray.direction);
+            }
+        }
+        self.len = self.hits.len();
+        let padded = self.len.next_multiple_of(WIDTH);
+        if let (Some(&hit), Some(&direction)) = (self.hits.last(), self.directions.last()) {
+            self.hits.resize(padded, hit);
+            self.directions.resize(padded, direction);
+        }
+        self.frames(tris, padded);
+    }
+
+    /// Steps 1–2 for every hit, as `Renderer::surface` computes them
+    /// (`WorldPoint::interpolate`, then `facing`).
+    fn frames(&mut self, tris: &Triangles, padded: usize) {
+        for c in [&mut self.p, &mut self.geometric, &mut self.n, &mut self.a] {
+            c.set_len(padded);
+        }
+        for (g, (hits, directions)) in
+            self.hits.chunks_exact(WIDTH).zip(self.directions.chunks_exact(WIDTH)).enumerate()
+        {
+            let i = g * WIDTH;
+            let (h0, h1, h2, h3) = (&hits[0], &hits[1], &hits[2], &hits[3]);
+            let u = F4::new(h0.u, h1.u, h2.u, h3.u);
+            let v = F4::new(h0.v, h1.v, h2.v, h3.v);
+            let w = [F4::ONE - u - v, u, v];
+            let tri = |h: &Hit| h.triangle as usize;
+            let corners = [
+                &tris.positions[tri(h0)],
+                &tris.positions[tri(h1)],
+                &tris.positions[tri(h2)],
+                &tris.positions[tri(h3)],
+            ];
+            let normals =
+                [&tris.normals[tri(h0)], &tris.normals[tri(h1)], &tris.normals[tri(h2)], &tris.normals[tri(h3)]];
+            let (v0, v1, v2) = (corner(&corners, 0), corner(&corners, 1), corner(&corners, 2));
+            let (n0, n1, n2) = (corner(&normals, 0), corner(&normals, 1), corner(&normals, 2));
+            let p = v0.scale(w[0]).add(v1.scale(w[1])).add(v2.scale(w[2]));
+            let geometric = v1.sub(v0).cross(v2.sub(v0)).normalize_or_zero();
+            let interpolated = n0.scale(w[0]).add(n1.scale(w[1])).add(n2.scale(w[2])).normalize_or_zero();
+            let n = V3::select(interpolated.is_zero(), geometric, interpolated);
+            let a = gather(directions).normalize().neg();
+            let n = V3::select(n.dot(a).cmplt(F4::ZERO), n.neg(), n);
+            self.p.store(i, p);
+            self.geometric.store(i, geometric);
+            self.n.store(i, n);
+            self.a.store(i, a);
+        }
+    }
+
+    /// Steps 3–5 of one light for every hit, as `Renderer::light_term`
+    /// computes them (`LightSample::try_new`, n·l, `attenuation`,
+    /// `shadow_ray`, the dot products of `phong_terms`): into `out`.
+    pub fn light(&self, light: &Lightsource, out: &mut LightColumns) {
+        let padded = self.len.next_multiple_of(WIDTH);
+        out.set_len(padded);
+        if light.diffuse == Vec3::ZERO && light.specular == Vec3::ZERO {
+            return;
+        }
+        let (c0, c1, c2) = (F4::splat(light.const_att), F4::splat(light.lin_att), F4::splat(light.quad_att));
+        let unattenuated = light.const_att == 0.0 && light.lin_att == 0.0 && light.quad_att == 0.0;
+        // `attenuation` at d = ∞.
+        let at_infinity =
+            F4::splat(if light.lin_att > 0.0 || light.quad_att > 0.0 { 0.0 } else { 1.0 / light.const_att });
+        for i in (0..padded).step_by(WIDTH) {
+            let p = self.p.load(i);
+            let (l, distance, exists) = match light.kind {
+                LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                    let to = V3::splat(position).sub(p);
+                    let distance = to.length();
+                    let exists = distance.cmpgt(F4::ZERO) & distance.is_finite_mask();
+                    (to.div(distance), distance, exists)
+                }
+                LightKind::Directional { direction } => {
+                    (V3::splat(-direction), F4::INFINITY, M4::new(true, true, true, true))
+                }
+            };
+            let n = self.n.load(i);
+            let n_dot_l = n.dot(l);
+            // `light_term` goes on past a NaN n·l: `!(n·l <= 0)`.
+            let candidate = exists & !n_dot_l.cmple(F4::ZERO);
+            let r = n.scale(F4::splat(2.0) * n_dot_l).sub(l);
+            let r_dot_a = r.dot(self.a.load(i));
+            let f_att = if unattenuated {
+                F4::ONE
+            } else {
+                let finite = F4::ONE / (c0 + c1 * distance + c2 * distance * distance);
+                F4::select(distance.cmpeq(F4::INFINITY), at_infinity, finite)
+            };
+            // `shadow_ray`: off the surface on the light's side.
+            let g = self.geometric.load(i);
+            let side = V3::select(g.dot(l).cmpge(F4::ZERO), g, g.neg()).normalize_or_zero();
+            let target = p.add(l.scale(distance));
+            out.l.store(i, l);
+            distance.write_to_slice(&mut out.distance[i..]);
+            n_dot_l.write_to_slice(&mut out.n_dot_l[i..]);
+            r_dot_a.write_to_slice(&mut out.r_dot_a[i..]);
+            f_att.write_to_slice(&mut out.f_att[i..]);
+            let finite_light = !matches!(light.kind, LightKind::Directional { .. });
+            for k in 0..WIDTH {
+                out.candidate[i + k] = candidate.test(k);
+                let origin = offset_ray_origin_unit(p.lane(k), side.lane(k));
+                out.origin.store_lane(i + k, origin);
+                let direction = if finite_light { target.lane(k) - origin } else { l.lane(k) };
+                out.direction.store_lane(i + k, direction);
+            }
+            F4::splat(if finite_light { 1.0 } else { f32::INFINITY }).write_to_slice(&mut out.t_max[i..]);
+        }
+    }
+}
+
+/// One light's columns for a chunk's hits (see [`HitColumns::light`]).
+#[derive(Default)]
+pub(crate) struct LightColumns {
+    /// Whether the light may add something (it exists, n·l > 0); f_att,
+    /// the spot cone and the range window still decide.
+    pub candidate: Vec<bool>,
+    pub l: Column3,
+    pub distance: Vec<f32>,
+    pub n_dot_l: Vec<f32>,
+    pub r_dot_a: Vec<f32>,
+    pub f_att: Vec<f32>,
+    /// The shadow ray and its `t_max`.
+    pub origin: Column3,
+    pub direction: Column3,
+    pub t_max: Vec<f32>,
+}
+
+impl LightColumns {
+    /// Bytes held with up to `n` hits.
+    pub(crate) fn bytes(n: usize) -> usize {
+        let n = n.next_multiple_of(WIDTH);
+        n * (size_of::<bool>() + 5 * size_of::<f32>()) + 3 * Column3::bytes(n)
+    }
+
+    fn set_len(&mut self, n: usize) {
+        self.candidate.clear();
+        self.candidate.resize(n, false);
+        for c in [&mut self.distance, &mut self.n_dot_l, &mut self.r_dot_a, &mut self.f_att, &mut self.t_max] {
+            c.clear();
+            c.resize(n, 0.0);
+        }
+        for c in [&mut self.l, &mut self.origin, &mut self.direction] {
+            c.set_len(n);
+        }
+    }
+
+    /// The `i`-th hit's light sample and shadow ray.
+    #[inline]
+    pub fn sample(&self, i: usize) -> (LightSample, Ray) {
+        let sample = LightSample { l: self.l.get(i), distance: self.distance[i] };
+        (sample, Ray { origin: self.origin.get(i), direction: self.direction.get(i) })
+    }
+}
