@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use strahl_shade::{Pass, Prepared, RenderRequest, Reuse, SETTINGS_ATTRIBUTE, render, settings_record};
 
+use crate::frame_claim::{self, Claim};
 use crate::frames::{self, FrameRange};
 use crate::image_args::ImageArgs;
 use crate::output::{self, ExrHeader, Output, OutputFormat};
@@ -168,12 +169,46 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let mut prepared: Option<Prepared> = None;
     let cancel = AtomicBool::new(false); // Ctrl-C ends the process instead
     for job in &jobs {
-        if args.skip_existing && all_exist(job) {
-            if !args.quiet {
-                eprintln!("strahl: {}: exists, skipped (--skip-existing)", job.outputs[0].path.display());
+        // With --skip-existing the frame is claimed first (see frame_claim):
+        // never rendered by two workers at once. Held until its outputs are
+        // in place.
+        let claim = if args.skip_existing {
+            let first = &job.outputs[0].path;
+            let skipped = |why: &str| {
+                if !args.quiet {
+                    eprintln!("strahl: {}: {why}, skipped (--skip-existing)", first.display());
+                }
+            };
+            if all_exist(job) {
+                skipped("exists");
+                continue;
             }
-            continue;
-        }
+            match frame_claim::claim(first)? {
+                // Checked again under the lock: another worker may have
+                // finished it since.
+                Claim::Held(held) if all_exist(job) => {
+                    drop(held);
+                    skipped("exists");
+                    continue;
+                }
+                Claim::Held(held) => Some(held),
+                Claim::Busy => {
+                    skipped("being rendered by another worker");
+                    continue;
+                }
+                Claim::Unsupported(e) => {
+                    if !args.quiet && warned.insert(format!("lock: {e}")) {
+                        eprintln!(
+                            "strahl: warning: {}: cannot lock ({e}); frames are rendered without a claim, as without --skip-existing",
+                            frame_claim::lock_path(first).display()
+                        );
+                    }
+                    None
+                }
+            }
+        } else {
+            None
+        };
         options.time = job.time;
         let start = Instant::now();
         let scene = file.load(&options)?;
@@ -225,6 +260,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         for out in &job.outputs {
             output::write(&film, out, &write_options, &exr_header)?;
         }
+        // The outputs are in place: now the lock file may go (frame_claim).
+        drop(claim);
         let write_time = start.elapsed();
         let scene = prepared.scene();
 

@@ -1,7 +1,7 @@
 //! Ctrl-C, and SIGTERM / SIGHUP (Slurm's scancel and time limit, a closed
-//! terminal): remove every temporary output, exit 130. Outputs are written to
-//! a temporary file and renamed, so this is all that is needed for nothing
-//! partial to remain.
+//! terminal): remove every temporary output and every held frame lock file
+//! (`frame_claim`), exit 130. Outputs are written to a temporary file and
+//! renamed, so this is all that is needed for nothing partial to remain.
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -42,7 +42,7 @@ impl TempFile {
     /// final rename is atomic).
     pub fn beside(target: &Path) -> TempFile {
         let inner = atomic::TempFile::beside(target);
-        lock().push(inner.path().to_owned());
+        register(inner.path());
         TempFile { inner: Some(inner) }
     }
 
@@ -72,7 +72,13 @@ impl Drop for TempFile {
     }
 }
 
-fn unregister(path: &Path) {
+/// Adds `path` to the files an interrupt removes.
+pub fn register(path: &Path) {
+    lock().push(path.to_owned());
+}
+
+/// Takes `path` off that list (it was renamed or removed).
+pub fn unregister(path: &Path) {
     lock().retain(|p| p != path);
 }
 

@@ -11,6 +11,7 @@ mod cmd_info;
 mod cmd_merge;
 mod cmd_render;
 mod farm_plan;
+mod frame_claim;
 mod frames;
 mod image_args;
 mod interrupt;
