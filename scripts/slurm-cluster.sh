@@ -2,7 +2,10 @@
 # slurm_start writes slurm.conf and a munge key into $SLURM_TEST_DIR, starts
 # munged, slurmctld and slurmd (their pids in SLURM_TEST_PIDS) and waits
 # until the node is idle; slurm_stop cancels what is left and stops exactly
-# those pids. Only loopback, only this host; no cgroups.
+# those pids. Only loopback, only this host; no cgroups: memory limits
+# (--mem) are enforced by polling (jobacct_gather/linux every second with
+# OverMemoryKill), time limits (--time) by slurmctld, which checks them
+# about every 30 s and kills with SIGTERM, then SIGKILL after KillWait.
 
 # Installs Debian's slurm-wlm and munge where they are missing.
 slurm_install() {
@@ -31,9 +34,12 @@ free_port() {
 SLURM_TEST_PIDS=()
 
 slurm_start() {
-  local dir=$SLURM_TEST_DIR host cpus ctld_port d_port
+  local dir=$SLURM_TEST_DIR host cpus mem ctld_port d_port
   host=$(hostname -s)
   cpus=$(nproc)
+  # The memory slurmd sees (a larger RealMemory would drain the node).
+  mem=$(slurmd -C 2>/dev/null | sed -n 's/.*RealMemory=\([0-9]*\).*/\1/p' | head -n 1)
+  mem=${mem:-1024}
   ctld_port=$(free_port)
   d_port=$(free_port)
   mkdir -p "$dir/state" "$dir/spool" "$dir/munge"
@@ -64,18 +70,23 @@ SlurmdLogFile=$dir/slurmd.log
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 SelectType=select/cons_tres
-SelectTypeParameters=CR_CPU
+SelectTypeParameters=CR_CPU_Memory
+DefMemPerCPU=$((mem / cpus))
 SchedulerType=sched/backfill
-JobAcctGatherType=jobacct_gather/none
+JobAcctGatherType=jobacct_gather/linux
+JobAcctGatherFrequency=task=1
+JobAcctGatherParams=OverMemoryKill
 AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
 MpiDefault=none
 ReturnToService=2
 MinJobAge=600
-KillWait=10
+OverTimeLimit=0
+InactiveLimit=0
+KillWait=5
 SlurmctldTimeout=30
 SlurmdTimeout=30
-NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=strahl Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
   export SLURM_CONF=$dir/slurm.conf

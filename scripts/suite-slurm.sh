@@ -11,8 +11,18 @@
 #   3. a 12-frame animated scene as an array job equals `--frames 1-12` in
 #      one process, byte for byte per frame;
 #   4. a frame task cancelled mid-render leaves no partial file, and a
-#      resubmission with --skip-existing completes the set.
-# 3 and 4 need `render --frames` / `--skip-existing`; each runs exactly
+#      resubmission with --skip-existing completes the set;
+#   5. tasks past their limits (--sbatch-arg=--mem=32M: both tiles killed
+#      by Slurm's memory polling; --sbatch-arg=--time=0:01: a tile and a
+#      frame that hang, stopped with SIGSTOP as a stalled file system would
+#      stop them) leave no partial, temporary or lock file, --wait exits 1
+#      naming OUT_OF_MEMORY / TIMEOUT, and resubmitting completes the set
+#      (tiles: those indices with sbatch --mem / --array; frames: farm again
+#      with --skip-existing), equal byte for byte to single renders, each
+#      frame written once. The hang is a SIGSTOP, not a render longer than
+#      the limit, because Slurm kills 60 to 90 s after a 1-minute limit and
+#      such a render would take as long again to resubmit and to compare.
+# 3, 4 and 5 need `render --frames` / `--skip-existing`; each runs exactly
 # when `strahl render --help` lists its flag.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -60,13 +70,24 @@ wait_running() {
   fail "task $1 did not start running in 60 s"
 }
 
-# No file of directory $1 is a temporary output.
+# No file of directory $1 is a temporary output or a frame's lock file.
 no_temporaries() {
   local files
   files=$(ls -A "$1")
-  if grep -q 'strahl-tmp' <<<"$files"; then
-    fail "temporary files left in $1: $files"
+  if grep -q 'strahl-tmp\|strahl-lock' <<<"$files"; then
+    fail "temporary or lock files left in $1: $files"
   fi
+}
+
+# Stops (SIGSTOP) every process of running array task $1 (JOB_INDEX): it
+# hangs, holding its CPU, until Slurm ends it (SIGCONT, SIGTERM, SIGKILL).
+stop_task() {
+  local id pids
+  id=$(squeue -h -j "$1" -o %A)
+  pids=$(scontrol listpids "$id" 2>/dev/null | awk 'NR > 1 { print $1 }')
+  [ -n "$pids" ] || fail "task $1 ended before it could be stopped"
+  # shellcheck disable=SC2086
+  kill -STOP $pids
 }
 
 # ---------------------------------------------------------------- 1. tiles
@@ -216,3 +237,80 @@ timeout 600 "$STRAHL" farm slurm "$ANIM" "${HEAVY[@]}" --frames 1-2 -o "$W/kill_
   fail "frame 1 was rendered again despite --skip-existing"
 no_temporaries "$W/kill_frame"
 note "ok: a cancelled frame leaves nothing, and --skip-existing completes the set"
+
+# ----------------------------------------- 5. tasks past their limits
+mkdir "$W/oom" "$W/late_tile" "$W/late_frame" "$W/late_one"
+# Memory: a 4000×3000 band's film alone is 96 MB, far above --mem=32M.
+BIG=(--width 4000 --height 3000 --spp 2 --threads 1 --quiet)
+if timeout 300 "$STRAHL" farm slurm "$SPHERES" "${BIG[@]}" -o "$W/oom/big.exr" --tiles 2 --sbatch-arg=--mem=32M \
+  --submit --wait >"$W/oom.out" 2>"$W/oom.out.err"; then
+  fail "farm --wait succeeded although both tiles were over --mem=32M"
+fi
+said=$(cat "$W/oom.out.err")
+grep -q "2 of 2 tasks failed: 0 OUT_OF_MEMORY.*, 1 OUT_OF_MEMORY" <<<"$said" ||
+  fail "farm --wait did not name the tasks out of memory: $said"
+grep -q "ran out of memory: give more with sbatch --mem=" <<<"$said" || fail "no hint to raise --mem: $said"
+note "farm --wait said: $said"
+left=$(ls -A "$W/oom")
+if grep -q '\.tile-\|^big\.exr$' <<<"$left"; then fail "a task killed for its memory left an image: $left"; fi
+no_temporaries "$W/oom"
+"$STRAHL" render "$SPHERES" "${BIG[@]}" -o "$W/oom_single.exr"
+again=$(sbatch --parsable --array=0,1 --mem=1G "$W/oom/big.sbatch")
+# (The --sbatch-args are the merge script's too: it needs the memory as well.)
+sbatch --parsable --wait --mem=1G --dependency="afterok:$again" "$W/oom/big.merge.sbatch" >/dev/null ||
+  fail "resubmitting tiles 0,1 and the merge with --mem=1G failed"
+cmp "$W/oom_single.exr" "$W/oom/big.exr" || fail "the resubmitted tiles, merged, differ from the single render"
+no_temporaries "$W/oom"
+rm -f "$W/oom_single.exr" "$W/oom/big.exr"
+note "ok: tiles over --mem are named OUT_OF_MEMORY, leave nothing, and resubmitted with more memory equal the single render"
+
+# Time: a tile and a frame hang past --time=0:01, at the same time (the
+# node has as many task slots as CPUs: the hung tile holds one).
+MEDIUM=(--width 320 --height 240 --spp 512 --threads 1 --quiet)
+timeout 300 "$STRAHL" farm slurm "$SPHERES" "${MEDIUM[@]}" -o "$W/late_tile/t.exr" --tiles 2 --sbatch-arg=--time=0:01 \
+  --submit --wait >"$W/late_tile.out" 2>"$W/late_tile.out.err" &
+tile_pid=$!
+wait_lines "$W/late_tile.out" 4
+tile_job=$(sed -n 3p "$W/late_tile.out")
+wait_running "${tile_job}_1"
+stop_task "${tile_job}_1"
+timeout 300 "$STRAHL" farm slurm "$ANIM" "${MEDIUM[@]}" --frames 1-2 -o "$W/late_frame/f_####.exr" --skip-existing \
+  --sbatch-arg=--time=0:01 --submit --wait >"$W/late_frame.out" 2>"$W/late_frame.out.err" &
+frame_pid=$!
+wait_lines "$W/late_frame.out" 2
+frame_job=$(sed -n 2p "$W/late_frame.out")
+wait_running "${frame_job}_2"
+stop_task "${frame_job}_2"
+# The single renders to compare with, while the two hang (one CPU each).
+"$STRAHL" render "$SPHERES" "${MEDIUM[@]}" -o "$W/late_one/t.exr"
+"$STRAHL" render "$ANIM" "${MEDIUM[@]}" --frames 1-2 -o "$W/late_one/f_####.exr"
+if wait "$tile_pid"; then fail "farm --wait succeeded although tile 1 ran past --time"; fi
+if wait "$frame_pid"; then fail "farm --wait succeeded although frame 2 ran past --time"; fi
+for what in late_tile:1 late_frame:2; do
+  said=$(cat "$W/${what%:*}.out.err")
+  grep -q "1 of 2 tasks failed: ${what#*:} TIMEOUT" <<<"$said" || fail "farm --wait did not name the timeout: $said"
+  grep -q "ran out of time: give more with sbatch --time=" <<<"$said" || fail "no hint to raise --time: $said"
+  note "farm --wait said: $said"
+  no_temporaries "$W/${what%:*}"
+done
+[ -e "$W/late_tile/t.tile-0-of-2.exr" ] || fail "tile 0 is missing"
+[ ! -e "$W/late_tile/t.tile-1-of-2.exr" ] || fail "the tile past its time left its band"
+[ ! -e "$W/late_tile/t.exr" ] || fail "the merge ran although a tile ran out of time"
+[ -e "$W/late_frame/f_0001.exr" ] || fail "frame 1 is missing"
+[ ! -e "$W/late_frame/f_0002.exr" ] || fail "the frame past its time left its file"
+again=$(sbatch --parsable --array=1 "$W/late_tile/t.sbatch")
+sbatch --parsable --wait --dependency="afterok:$again" "$W/late_tile/t.merge.sbatch" >/dev/null ||
+  fail "resubmitting tile 1 and the merge failed"
+cmp "$W/late_one/t.exr" "$W/late_tile/t.exr" || fail "the tiles after resubmitting tile 1 differ from the single render"
+before=$(stat -c %y "$W/late_frame/f_0001.exr")
+timeout 300 "$STRAHL" farm slurm "$ANIM" "${MEDIUM[@]}" --frames 1-2 -o "$W/late_frame/f_####.exr" --skip-existing \
+  --sbatch-arg=--time=0:01 --submit --wait >/dev/null || fail "the --skip-existing resubmission failed"
+[ "$(stat -c %y "$W/late_frame/f_0001.exr")" = "$before" ] || fail "frame 1 was rendered again on resubmission"
+for n in 0001 0002; do
+  cmp "$W/late_one/f_$n.exr" "$W/late_frame/f_$n.exr" || fail "frame $n after resubmission differs from --frames 1-2"
+done
+frames=$(ls -A "$W/late_frame" | grep -c '\.exr$')
+[ "$frames" -eq 2 ] || fail "not exactly 2 frames: $(ls -A "$W/late_frame")"
+no_temporaries "$W/late_frame"
+no_temporaries "$W/late_tile"
+note "ok: a tile and a frame past --time are named TIMEOUT, leave nothing, and resubmitting completes the set, byte for byte"

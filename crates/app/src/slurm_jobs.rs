@@ -88,33 +88,104 @@ pub fn wait_plan(plan: &FarmPlan, jobs: &Submitted) -> anyhow::Result<usize> {
         if let Some(j) = &jobs.merge {
             cancel(j);
         }
-        let indices: Vec<String> = failed.iter().map(|t| t.index.map_or("?".into(), |i| i.to_string())).collect();
-        let how: Vec<String> = failed
-            .iter()
-            .map(|t| format!("{} {} (exit {})", t.index.map_or("?".into(), |i| i.to_string()), t.state, t.exit_code))
+        let log = |i: &str| plan.out_dir.join(format!("{}-{array_job}_{i}.log", plan.stem));
+        let failed: Vec<Failed> = failed
+            .into_iter()
+            .map(|task| Failed { task, log_says: task.index.and_then(|i| limit_in_log(&log(&i.to_string()))) })
             .collect();
-        bail!(
-            "job {array_job}: {} of {} tasks failed: {}; logs {}; resubmit only those: sbatch --array={} {}",
-            failed.len(),
-            tasks.len(),
-            how.join(", "),
-            plan.out_dir.join(format!("{}-{array_job}_N.log", plan.stem)).display(),
-            indices.join(","),
-            shell_quote(path_text(&plan.array.path)?)
-        );
+        bail!("{}", failure_message(array_job, tasks.len(), &failed, &log("N"), path_text(&plan.array.path)?));
     }
     if let Some(j) = &jobs.merge {
         let ends = wait(j)?;
         if let Some(t) = ends.iter().find(|t| !t.succeeded()) {
-            bail!(
-                "merge job {j}: {} (exit {}); log {}",
-                t.state,
-                t.exit_code,
-                plan.out_dir.join(format!("{}-merge-{j}.log", plan.stem)).display()
-            );
+            let log = plan.out_dir.join(format!("{}-merge-{j}.log", plan.stem));
+            let state = match limit_in_log(&log) {
+                Some(said) if said != t.state => format!("{said} (Slurm: {})", t.state),
+                _ => t.state.clone(),
+            };
+            bail!("merge job {j}: {state} (exit {}); log {}", t.exit_code, log.display());
         }
     }
     Ok(tasks.len())
+}
+
+/// A failed task, and the limit its log says it hit (see [`limit_in_log`]).
+pub struct Failed<'a> {
+    pub task: &'a TaskEnd,
+    pub log_says: Option<&'static str>,
+}
+
+impl Failed<'_> {
+    /// TIMEOUT, OUT_OF_MEMORY, ...: Slurm's state, or the log's where
+    /// Slurm's is only FAILED or CANCELLED.
+    fn state(&self) -> &str {
+        self.log_says.unwrap_or(&self.task.state)
+    }
+}
+
+/// A Slurm without cgroups enforces `--mem` by polling (jobacct_gather
+/// with OverMemoryKill) and records the task it kills as FAILED (exit 0:9);
+/// only slurmstepd's line in the task's log says why. OUT_OF_MEMORY or
+/// TIMEOUT when the end of the log at `path` says so.
+pub fn limit_in_log(path: &Path) -> Option<&'static str> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut file = std::fs::File::open(path).ok()?;
+    let len = file.metadata().ok()?.len();
+    file.seek(SeekFrom::Start(len.saturating_sub(64 * 1024))).ok()?;
+    let mut tail = Vec::new();
+    file.read_to_end(&mut tail).ok()?;
+    limit_in_log_text(&String::from_utf8_lossy(&tail))
+}
+
+/// [`limit_in_log`] of the log's text.
+pub fn limit_in_log_text(log: &str) -> Option<&'static str> {
+    let log = log.to_ascii_lowercase();
+    if ["exceeded job memory limit", "exceeded memory limit", "oom-kill", "oom_kill"].iter().any(|w| log.contains(w)) {
+        Some("OUT_OF_MEMORY")
+    } else if log.contains("due to time limit") {
+        Some("TIMEOUT")
+    } else {
+        None
+    }
+}
+
+/// The error of [`wait_plan`] when tasks failed: each failed index with its
+/// state and exit, the logs, the command that resubmits just those, and,
+/// for a task that hit its time or memory limit, how to give it more
+/// (sbatch's command-line options override the script's `#SBATCH` lines).
+pub fn failure_message(array_job: &str, total: usize, failed: &[Failed], logs: &Path, script: &str) -> String {
+    let index = |f: &Failed| f.task.index.map_or("?".into(), |i| i.to_string());
+    let indices: Vec<String> = failed.iter().map(index).collect();
+    let how: Vec<String> = failed
+        .iter()
+        .map(|f| match f.log_says {
+            Some(said) if said != f.task.state => {
+                format!("{} {said} (Slurm: {}, exit {}; by its log)", index(f), f.task.state, f.task.exit_code)
+            }
+            _ => format!("{} {} (exit {})", index(f), f.task.state, f.task.exit_code),
+        })
+        .collect();
+    let mut limits = Vec::new();
+    for (state, what, option) in
+        [("TIMEOUT", "ran out of time", "--time"), ("OUT_OF_MEMORY", "ran out of memory", "--mem")]
+    {
+        let hit: Vec<String> = failed.iter().filter(|f| f.state() == state).map(index).collect();
+        if !hit.is_empty() {
+            limits.push(format!(
+                "{} {what}: give more with sbatch {option}=… before the script (it overrides the script's #SBATCH {option})",
+                hit.join(",")
+            ));
+        }
+    }
+    let limits: String = limits.iter().map(|l| format!("; {l}")).collect();
+    format!(
+        "job {array_job}: {} of {total} tasks failed: {}; logs {}; resubmit only those: sbatch --array={} {}{limits}",
+        failed.len(),
+        how.join(", "),
+        logs.display(),
+        indices.join(","),
+        shell_quote(script)
+    )
 }
 
 /// States in which a job or task has not ended yet.
@@ -241,6 +312,67 @@ mod tests {
         assert_eq!(tasks[1].state, "PENDING");
         assert!(tasks[2].succeeded() && tasks[2].index.is_none());
         assert!(!tasks[0].succeeded());
+    }
+
+    #[test]
+    fn failure_messages_name_each_state_and_the_limit_to_raise() {
+        let end =
+            |i: u32, state: &str, exit: &str| TaskEnd { index: Some(i), state: state.into(), exit_code: exit.into() };
+        let (cancelled, timeout, oom, killed) = (
+            end(1, "CANCELLED", "0:15"),
+            end(2, "TIMEOUT", "0:0"),
+            end(4, "OUT_OF_MEMORY", "0:125"),
+            end(5, "FAILED", "0:9"),
+        );
+        fn plain(task: &TaskEnd) -> Failed<'_> {
+            Failed { task, log_says: None }
+        }
+        let logs = Path::new("/w/k-42_N.log");
+        let m = failure_message("42", 6, &[plain(&cancelled)], logs, "/w/k.sbatch");
+        assert_eq!(
+            m,
+            "job 42: 1 of 6 tasks failed: 1 CANCELLED (exit 0:15); logs /w/k-42_N.log; resubmit only those: sbatch --array=1 /w/k.sbatch"
+        );
+        let failed = [
+            plain(&cancelled),
+            plain(&timeout),
+            plain(&oom),
+            Failed { task: &killed, log_says: Some("OUT_OF_MEMORY") },
+        ];
+        let m = failure_message("42", 6, &failed, logs, "/w/my k.sbatch");
+        assert!(
+            m.starts_with(
+                "job 42: 4 of 6 tasks failed: 1 CANCELLED (exit 0:15), 2 TIMEOUT (exit 0:0), 4 OUT_OF_MEMORY (exit 0:125), \
+                 5 OUT_OF_MEMORY (Slurm: FAILED, exit 0:9; by its log); "
+            ),
+            "{m}"
+        );
+        assert!(m.contains("resubmit only those: sbatch --array=1,2,4,5 '/w/my k.sbatch'; "), "{m}");
+        assert!(m.contains("; 2 ran out of time: give more with sbatch --time=… before the script"), "{m}");
+        assert!(
+            m.ends_with(
+                "; 4,5 ran out of memory: give more with sbatch --mem=… before the script (it overrides the script's #SBATCH --mem)"
+            ),
+            "{m}"
+        );
+        assert!(!failure_message("42", 6, &[plain(&oom)], logs, "k").contains("--time"));
+    }
+
+    #[test]
+    fn a_log_tells_a_memory_kill_from_a_failure() {
+        let polled = "slurmstepd-vm: error: StepId=6.batch exceeded memory limit (42364928 > 31457280), being killed\n\
+                      slurmstepd-vm: error: Exceeded job memory limit\n";
+        assert_eq!(limit_in_log_text(polled), Some("OUT_OF_MEMORY"));
+        assert_eq!(
+            limit_in_log_text("slurmstepd: error: Detected 1 oom-kill event(s) in StepId=7.batch."),
+            Some("OUT_OF_MEMORY")
+        );
+        assert_eq!(
+            limit_in_log_text("*** JOB 8 ON vm CANCELLED AT 2026-12-17T17:42:56 DUE TO TIME LIMIT ***"),
+            Some("TIMEOUT")
+        );
+        assert_eq!(limit_in_log_text("strahl: scene.gltf: cannot read the file\n"), None);
+        assert_eq!(limit_in_log(Path::new("/nonexistent/strahl.log")), None);
     }
 
     #[test]
