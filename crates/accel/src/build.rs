@@ -1,173 +1,24 @@
-//! Building the BVH and answering queries on it.
-use std::cell::RefCell;
-use std::mem::MaybeUninit;
-
+//! Building the BVH: valid triangles' boxes (pre-split for `High`), the
+//! binary tree by obvhs' PLOC and reinsertion, the collapse to 8-wide
+//! nodes, and the triangle blocks.
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
-use obvhs::ploc::{PlocBuilder, PlocSearchDistance, SortPrecision};
+use obvhs::ploc::PlocBuilder;
 use obvhs::splits::split_aabbs_preset;
 use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 
 use crate::collapse::Wide;
 use crate::layout::{LANES, TriBlock};
-use crate::node::Node;
-use crate::traverse::{self, Portable, Stack, Tree};
-use crate::watertight::{LaneHit, RayPrep};
-use crate::{Hit, Ray};
-
-/// Stack entries kept on the call stack; deeper trees use a per-thread
-/// buffer (allocated once per thread, not per ray).
-const INLINE_STACK: usize = 128;
+use crate::preset::BuildQuality;
+use crate::traverse;
+use crate::tree::{Bvh, Kernel};
 
 /// Binary trees deeper than this are collapsed single-threaded on a
 /// thread with a stack big enough for the recursion.
 const DEEP_BVH2: usize = 1_000;
-
-thread_local! {
-    static DEEP_STACK: RefCell<Vec<MaybeUninit<u64>>> = const { RefCell::new(Vec::new()) };
-}
-
-/// Build presets: how much time to spend for faster queries later.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum BuildQuality {
-    /// PLOC with the smallest search radius, no reinsertion: the fastest
-    /// build, trees about 15–20% slower to trace than `Balanced`.
-    Fast,
-    /// PLOC with a search radius of 2 and a little reinsertion: within
-    /// ~5% of `High` in ray speed (on a 1M-triangle heightfield) for
-    /// about 60% of its build time.
-    #[default]
-    Balanced,
-    /// Large triangles pre-split into several boxes, PLOC search radius
-    /// 14, more reinsertion, 128-bit Morton codes.
-    High,
-}
-
-impl BuildQuality {
-    /// All presets, for tests and benchmarks.
-    pub const ALL: [BuildQuality; 3] = [BuildQuality::Fast, BuildQuality::Balanced, BuildQuality::High];
-
-    fn params(self) -> Params {
-        match self {
-            BuildQuality::Fast => Params {
-                pre_split: false,
-                search: PlocSearchDistance::Minimum,
-                search_depth_threshold: 0,
-                reinsertion: 0.0,
-                sort: SortPrecision::U64,
-            },
-            BuildQuality::Balanced => Params {
-                pre_split: false,
-                search: PlocSearchDistance::VeryLow,
-                search_depth_threshold: 0,
-                reinsertion: 0.02,
-                sort: SortPrecision::U64,
-            },
-            BuildQuality::High => Params {
-                pre_split: true,
-                search: PlocSearchDistance::Medium,
-                search_depth_threshold: 2,
-                reinsertion: 0.1,
-                sort: SortPrecision::U128,
-            },
-        }
-    }
-}
-
-struct Params {
-    pre_split: bool,
-    search: PlocSearchDistance,
-    search_depth_threshold: usize,
-    reinsertion: f32,
-    sort: SortPrecision,
-}
-
-/// Which box and triangle tests the queries run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Kernel {
-    Portable,
-    /// Holds the proof that the CPU has AVX2 and FMA.
-    #[cfg(target_arch = "x86_64")]
-    Avx2(crate::simd_x86::Avx2),
-}
-
-impl Kernel {
-    fn detect() -> Kernel {
-        #[cfg(target_arch = "x86_64")]
-        if let Some(k) = crate::simd_x86::Avx2::detect() {
-            return Kernel::Avx2(k);
-        }
-        Kernel::Portable
-    }
-}
-
-/// What a filtered occlusion query's judge says about one hit.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AnyHit {
-    /// The hit blocks the ray: the query answers occluded at once.
-    Block,
-    /// The ray goes on past it.
-    Pass,
-}
-
-/// Sizes and shape of a built BVH.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct BvhStats {
-    /// Triangles given to the build.
-    pub input_triangles: usize,
-    /// Of those, the ones that can be hit (finite, non-zero area).
-    pub triangles: usize,
-    /// Triangle references in leaves (more than `triangles` when large
-    /// triangles were split across leaves).
-    pub references: usize,
-    /// Triangle slots including padding to whole blocks.
-    pub slots: usize,
-    /// 8-wide nodes.
-    pub nodes: usize,
-    /// Levels of 8-wide nodes on the longest root-to-leaf path.
-    pub max_depth: usize,
-    /// Bytes held by the BVH (nodes, triangle blocks, id map).
-    pub memory_bytes: usize,
-    /// Whether queries run on the AVX2 path.
-    pub simd: bool,
-}
-
-/// A BVH over world-space triangles. Build once, query from any number of
-/// threads.
-pub struct Bvh {
-    pub(crate) nodes: Vec<Node>,
-    blocks: Vec<TriBlock>,
-    /// Input triangle index per slot (`u32::MAX` for padding).
-    ids: Vec<u32>,
-    /// Per block, the lanes holding a triangle the caller flagged
-    /// non-opaque (bit `lane`); empty when none was flagged.
-    flags: Vec<u8>,
-    /// Stack entries a query may need (`traverse::stack_need` of the depth).
-    pub(crate) stack_need: usize,
-    /// A box holding every node's corner `p` (the root's decoded box), for
-    /// the box test's slack.
-    pub(crate) corners: (Vec3, Vec3),
-    /// Whether every node's grid spacing allows packet queries (see
-    /// `packet/prep.rs`).
-    pub(crate) packets_ok: bool,
-    /// Tests: take the per-thread stack path even for shallow trees.
-    #[cfg(test)]
-    force_deep_stack: bool,
-    pub(crate) kernel: Kernel,
-    input_triangles: usize,
-    triangles: usize,
-    references: usize,
-    max_depth: usize,
-}
-
-impl std::fmt::Debug for Bvh {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Bvh").field("stats", &self.stats()).finish()
-    }
-}
 
 /// The largest |coordinate| a triangle (or an instance's box) may have to
 /// be in a tree: PLOC merges by surface area in `f32`, and the area of a box
@@ -232,7 +83,6 @@ fn collapse(bvh2: &Bvh2) -> Wide {
             .expect("BVH collapse panicked")
     })
 }
-
 impl Bvh {
     /// Builds over `triangles` (world space) with [`BuildQuality::Balanced`].
     /// Degenerate (zero-area) or non-finite triangles keep their index but
@@ -358,11 +208,6 @@ impl Bvh {
         bvh
     }
 
-    /// Whether any triangle was flagged non-opaque at the build.
-    pub fn has_flagged(&self) -> bool {
-        !self.flags.is_empty()
-    }
-
     /// Fills the triangle blocks from the wide tree's slots.
     fn lay_out(&mut self, wide: Wide, owner: &[u32], valid: &[u32], triangles: &[[Vec3; 3]]) {
         // Slot → binary primitive (a box) → its index into `valid` → input id.
@@ -408,238 +253,6 @@ impl Bvh {
             }
         }
         max
-    }
-
-    /// Sizes, depth and memory of this BVH.
-    pub fn stats(&self) -> BvhStats {
-        BvhStats {
-            input_triangles: self.input_triangles,
-            triangles: self.triangles,
-            references: self.references,
-            slots: self.ids.len(),
-            nodes: self.nodes.len(),
-            max_depth: self.max_depth,
-            memory_bytes: self.memory_bytes(),
-            simd: self.kernel != Kernel::Portable,
-        }
-    }
-
-    /// Bytes held by the BVH: nodes, triangle blocks (it keeps its own
-    /// copy of the triangles) and the slot-to-triangle map.
-    pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * size_of::<Node>()
-            + self.blocks.len() * size_of::<TriBlock>()
-            + self.ids.len() * size_of::<u32>()
-            + self.flags.len()
-    }
-
-    /// Uses the portable (non-SIMD) kernel from now on. Answers stay the
-    /// same (bit for bit for the hit `t`, `u`, `v`); for tests and
-    /// benchmarks.
-    #[doc(hidden)]
-    pub fn force_portable_kernel(&mut self) {
-        self.kernel = Kernel::Portable;
-    }
-
-    /// Tests: run queries on the per-thread stack path with exactly `need`
-    /// entries.
-    #[cfg(test)]
-    pub(crate) fn force_deep_stack(&mut self, need: usize) {
-        self.force_deep_stack = true;
-        self.stack_need = need;
-    }
-
-    pub(crate) fn tree(&self) -> Tree<'_> {
-        Tree { nodes: &self.nodes, blocks: &self.blocks }
-    }
-
-    /// Whether queries keep their stack on the call stack (else the
-    /// per-thread buffer).
-    #[inline(always)]
-    pub(crate) fn inline_stack_suffices(&self) -> bool {
-        #[cfg(test)]
-        return self.stack_need <= INLINE_STACK && !self.force_deep_stack;
-        #[cfg(not(test))]
-        return self.stack_need <= INLINE_STACK;
-    }
-
-    /// Runs `f` with a traversal stack deep enough for this tree.
-    #[inline(always)]
-    fn with_stack<R>(&self, f: impl FnOnce(&mut Stack) -> R) -> R {
-        self.with_stack_buf(|buf| f(&mut Stack::new(buf)))
-    }
-
-    /// Runs `f` with storage for a traversal stack deep enough for this
-    /// tree: on the call stack, or the per-thread buffer for deep trees.
-    #[inline(always)]
-    pub(crate) fn with_stack_buf<R>(&self, f: impl FnOnce(&mut [MaybeUninit<u64>]) -> R) -> R {
-        if self.inline_stack_suffices() {
-            let mut buf = [const { MaybeUninit::uninit() }; INLINE_STACK];
-            f(&mut buf)
-        } else {
-            DEEP_STACK.with_borrow_mut(|buf| {
-                if buf.len() < self.stack_need {
-                    buf.resize(self.stack_need, MaybeUninit::uninit());
-                }
-                // Exactly the size the tree needs: tests rely on that.
-                f(&mut buf[..self.stack_need])
-            })
-        }
-    }
-
-    /// [`Bvh::with_stack`] with two stacks.
-    #[inline(always)]
-    fn with_two_stacks<R>(&self, f: impl FnOnce(&mut Stack, &mut Stack) -> R) -> R {
-        if self.inline_stack_suffices() {
-            let mut a = [const { MaybeUninit::uninit() }; INLINE_STACK];
-            let mut b = [const { MaybeUninit::uninit() }; INLINE_STACK];
-            f(&mut Stack::new(&mut a), &mut Stack::new(&mut b))
-        } else {
-            DEEP_STACK.with_borrow_mut(|buf| {
-                let need = self.stack_need;
-                if buf.len() < 2 * need {
-                    buf.resize(2 * need, MaybeUninit::uninit());
-                }
-                let (a, b) = buf[..2 * need].split_at_mut(need);
-                f(&mut Stack::new(a), &mut Stack::new(b))
-            })
-        }
-    }
-
-    /// The nearest hit with 0 < t < `t_max` (`t` in multiples of
-    /// `ray.direction`; `t_max` may be infinite). `None` for a miss, a
-    /// non-finite or zero-direction ray, or `t_max` ≤ 0 or NaN.
-    pub fn closest_hit(&self, ray: &Ray, t_max: f32) -> Option<Hit> {
-        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
-            return None;
-        }
-        let r = RayPrep::new(ray.origin, ray.direction, self.corners)?;
-        let tree = self.tree();
-        let found: Option<(usize, LaneHit)> = self.with_stack(|stack| match self.kernel {
-            Kernel::Portable => traverse::closest_near_first(Portable, tree, &r, t_max, stack),
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2(k) => k.closest(tree, &r, t_max, stack),
-        });
-        self.hit_of(found)
-    }
-
-    /// A traversal's answer (slot and lane hit) as the caller's [`Hit`].
-    #[inline(always)]
-    pub(crate) fn hit_of(&self, found: Option<(usize, LaneHit)>) -> Option<Hit> {
-        found.map(|(slot, h)| Hit { triangle: self.ids[slot], t: h.t, u: h.u, v: h.v })
-    }
-
-    /// [`Bvh::closest_hit`] of every ray in `rays` into `out` (same
-    /// length), the same answers, faster: the rays are traced two at a
-    /// time with their traversals interleaved.
-    ///
-    /// # Panics
-    ///
-    /// Where `rays` and `out` differ in length.
-    pub fn closest_hits(&self, rays: &[Ray], t_max: f32, out: &mut [Option<Hit>]) {
-        assert_eq!(rays.len(), out.len(), "one answer per ray");
-        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
-            out.fill(None);
-            return;
-        }
-        let tree = self.tree();
-        let mut pairs = rays.chunks_exact(2).zip(out.chunks_exact_mut(2));
-        for (ray, found) in pairs.by_ref() {
-            let prep = (
-                RayPrep::new(ray[0].origin, ray[0].direction, self.corners),
-                RayPrep::new(ray[1].origin, ray[1].direction, self.corners),
-            );
-            let (Some(a), Some(b)) = prep else {
-                found[0] = self.closest_hit(&ray[0], t_max);
-                found[1] = self.closest_hit(&ray[1], t_max);
-                continue;
-            };
-            let both = self.with_two_stacks(|sa, sb| match self.kernel {
-                Kernel::Portable => [
-                    traverse::closest_near_first(Portable, tree, &a, t_max, sa),
-                    traverse::closest_near_first(Portable, tree, &b, t_max, sb),
-                ],
-                #[cfg(target_arch = "x86_64")]
-                Kernel::Avx2(k) => k.closest_pair(tree, [&a, &b], t_max, sa, sb),
-            });
-            found[0] = self.hit_of(both[0]);
-            found[1] = self.hit_of(both[1]);
-        }
-        if let (Some(ray), Some(found)) =
-            (rays.chunks_exact(2).remainder().first(), out.chunks_exact_mut(2).into_remainder().first_mut())
-        {
-            *found = self.closest_hit(ray, t_max);
-        }
-    }
-
-    /// Whether any triangle is hit with 0 < t < `t_max` (a shadow ray:
-    /// e.g. `direction = light − origin`, `t_max = 1`). Stops at the first
-    /// hit found. Same edge cases as [`Bvh::closest_hit`].
-    pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
-        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
-            return false;
-        }
-        let Some(r) = RayPrep::new(ray.origin, ray.direction, self.corners) else {
-            return false;
-        };
-        let tree = self.tree();
-        self.with_stack(|stack| match self.kernel {
-            Kernel::Portable => traverse::occluded(Portable, tree, &r, t_max, stack),
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2(k) => k.occluded(tree, &r, t_max, stack),
-        })
-    }
-
-    /// [`Bvh::closest_hit`] that skips the hits `accept` rejects: the
-    /// nearest hit with 0 < t < `t_max` that is on an unflagged triangle or
-    /// that `accept` answers `true` for. `accept` is asked only about
-    /// flagged triangles (see [`Bvh::build_flagged`]), at most once per
-    /// triangle, and maybe about hits that a nearer one then replaces.
-    /// Without flagged triangles this is [`Bvh::closest_hit`].
-    pub fn closest_hit_filtered(&self, ray: &Ray, t_max: f32, accept: &mut impl FnMut(Hit) -> bool) -> Option<Hit> {
-        if self.flags.is_empty() {
-            return self.closest_hit(ray, t_max);
-        }
-        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
-            return None;
-        }
-        let r = RayPrep::new(ray.origin, ray.direction, self.corners)?;
-        let tree = self.tree();
-        let ids = &self.ids;
-        let mut ask = |slot: usize, h: LaneHit| accept(Hit { triangle: ids[slot], t: h.t, u: h.u, v: h.v });
-        let found = self.with_stack(|stack| match self.kernel {
-            Kernel::Portable => traverse::closest_filtered(Portable, tree, &self.flags, &r, t_max, stack, &mut ask),
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2(k) => k.closest_filtered(tree, &self.flags, &r, t_max, stack, &mut ask),
-        });
-        self.hit_of(found)
-    }
-
-    /// [`Bvh::occluded`] with a say for flagged triangles: every hit with
-    /// 0 < t < `t_max` on a flagged triangle is reported to `judge`, in no
-    /// particular order and each triangle at most once (flagged triangles
-    /// are never split), until it answers [`AnyHit::Block`] or an
-    /// unflagged triangle is hit (both: occluded). Without flagged
-    /// triangles this is [`Bvh::occluded`].
-    pub fn occluded_filtered(&self, ray: &Ray, t_max: f32, judge: &mut impl FnMut(Hit) -> AnyHit) -> bool {
-        if self.flags.is_empty() {
-            return self.occluded(ray, t_max);
-        }
-        if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 {
-            return false;
-        }
-        let Some(r) = RayPrep::new(ray.origin, ray.direction, self.corners) else {
-            return false;
-        };
-        let tree = self.tree();
-        let ids = &self.ids;
-        let mut ask =
-            |slot: usize, h: LaneHit| judge(Hit { triangle: ids[slot], t: h.t, u: h.u, v: h.v }) == AnyHit::Block;
-        self.with_stack(|stack| match self.kernel {
-            Kernel::Portable => traverse::occluded_filtered(Portable, tree, &self.flags, &r, t_max, stack, &mut ask),
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2(k) => k.occluded_filtered(tree, &self.flags, &r, t_max, stack, &mut ask),
-        })
     }
 }
 

@@ -79,7 +79,9 @@ mod layout;
 mod node;
 mod offset;
 mod packet;
+mod preset;
 mod quantize;
+mod query;
 mod scene_bvh;
 #[cfg(test)]
 mod scene_bvh_tests;
@@ -87,11 +89,15 @@ mod scene_bvh_tests;
 mod simd_x86;
 mod tlas;
 mod traverse;
+mod tree;
 mod watertight;
 
-pub use build::{AnyHit, BuildQuality, Bvh, BvhStats, MAX_COORDINATE};
+pub use build::MAX_COORDINATE;
 pub use offset::{offset_ray_origin, offset_ray_origin_unit};
+pub use preset::BuildQuality;
+pub use query::AnyHit;
 pub use scene_bvh::{Placement, SceneBvh, SceneHit};
+pub use tree::{Bvh, BvhStats};
 
 /// A ray `origin + t · direction` in world space; `direction` need not be
 /// unit length (`t` is measured in multiples of it).

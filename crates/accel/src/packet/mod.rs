@@ -36,10 +36,10 @@
 use std::cell::RefCell;
 use std::mem::MaybeUninit;
 
-use crate::build::Kernel as Choice;
 use crate::layout::TriBlock;
 use crate::node::Node;
 use crate::traverse::{self, Kernel, Portable, Stack};
+use crate::tree::Kernel as Choice;
 use crate::watertight::{LaneHit, RayPrep};
 use crate::{Bvh, Hit, Ray};
 

@@ -5,7 +5,7 @@
 use glam::Vec3;
 
 use crate::Ray;
-use crate::build::Kernel as Choice;
+use crate::tree::Kernel as Choice;
 use crate::watertight::{Lanes4, RayPrep};
 
 /// Rays per packet (one AVX2 register of `f32`).
