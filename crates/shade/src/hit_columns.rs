@@ -183,6 +183,7 @@ impl HitColumns {
         // `attenuation` at d = ∞.
         let at_infinity =
             F4::splat(if light.lin_att > 0.0 || light.quad_att > 0.0 { 0.0 } else { 1.0 / light.const_att });
+        let finite_light = !matches!(light.kind, LightKind::Directional { .. });
         for i in (0..padded).step_by(WIDTH) {
             let p = self.p.load(i);
             let (l, distance, exists) = match light.kind {
@@ -217,7 +218,6 @@ impl HitColumns {
             n_dot_l.write_to_slice(&mut out.n_dot_l[i..]);
             r_dot_a.write_to_slice(&mut out.r_dot_a[i..]);
             f_att.write_to_slice(&mut out.f_att[i..]);
-            let finite_light = !matches!(light.kind, LightKind::Directional { .. });
             for k in 0..WIDTH {
                 out.candidate[i + k] = candidate.test(k);
                 let origin = offset_ray_origin_unit(p.lane(k), side.lane(k));

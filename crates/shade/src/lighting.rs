@@ -15,21 +15,13 @@ pub struct LightSample {
 impl LightSample {
     /// `None` when p sits exactly on a point light (no direction exists).
     pub fn try_new(light: &Lightsource, p: Vec3) -> Option<Self> {
-        let (sample, exists) = LightSample::toward(light, p);
-        exists.then_some(sample)
-    }
-
-    /// [`LightSample::try_new`] without the early exit (for the column
-    /// loops): the sample, and whether it exists.
-    #[inline(always)]
-    pub(crate) fn toward(light: &Lightsource, p: Vec3) -> (Self, bool) {
         match light.kind {
             LightKind::Point { position } | LightKind::Spot { position, .. } => {
                 let to = position - p;
                 let distance = to.length();
-                (LightSample { l: to / distance, distance }, distance > 0.0 && distance.is_finite())
+                (distance > 0.0 && distance.is_finite()).then(|| LightSample { l: to / distance, distance })
             }
-            LightKind::Directional { direction } => (LightSample { l: -direction, distance: f32::INFINITY }, true),
+            LightKind::Directional { direction } => Some(LightSample { l: -direction, distance: f32::INFINITY }),
         }
     }
 }
