@@ -9,11 +9,11 @@
 //! hit.
 use glam::Vec3;
 use strahl_accel::{Hit, Ray, offset_ray_origin_unit};
-use strahl_scene::{LightKind, Lightsource, Triangles};
+use strahl_scene::{LightKind, Lightsource, Phong, Triangles};
 
 use crate::lanes::{F4, M4, V3, WIDTH};
 use crate::lighting::LightSample;
-use crate::render::barycentric;
+use crate::render::{Surface, barycentric};
 
 /// A column of vectors: x, y and z apart, padded to whole lane groups.
 #[derive(Default)]
@@ -109,6 +109,22 @@ impl HitColumns {
     pub fn triangle(&self, i: usize) -> (u32, Vec3) {
         let hit = &self.hits[i];
         (hit.triangle, barycentric(hit.u, hit.v))
+    }
+
+    /// Hit `i` as one record, with its Phong coefficients `phong` (for the
+    /// passes, which take a whole surface).
+    pub fn surface(&self, i: usize, phong: Phong) -> Surface {
+        let (triangle, w) = self.triangle(i);
+        Surface {
+            instance: None,
+            triangle,
+            w,
+            p: self.p.get(i),
+            geometric: self.geometric.get(i),
+            n: self.n.get(i),
+            a: self.a.get(i),
+            phong,
+        }
     }
 
     /// Takes the hits of `rays` (world-space triangles of `tris`), in ray

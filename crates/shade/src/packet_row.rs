@@ -12,7 +12,9 @@ use strahl_accel::{Hit, Ray};
 
 use crate::hit_columns::{HitColumns, LightColumns};
 use crate::lighting::{has_shape, phong_terms_given, shape_factor};
-use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, Surface, add_scaled, average_into, modulate};
+use strahl_scene::Phong;
+
+use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, add_scaled, average_into, modulate};
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows
 /// past [`CHUNK_RAYS`] entries (times the pass channels, for the passes).
@@ -23,8 +25,9 @@ pub(crate) struct PacketScratch {
     /// The hits in columns, and one light's columns for them.
     columns: HitColumns,
     light: LightColumns,
-    /// Per hit, in ray order: the surface and its color so far.
-    surfaces: Vec<Surface>,
+    /// Per hit, in ray order: its Phong coefficients and its color so
+    /// far (the frame is in `columns`; no per-hit record is assembled).
+    phong: Vec<Phong>,
     colors: Vec<Vec3>,
     /// One light's shadow rays: ray, limit, contribution, surface index;
     /// with passes, also the direction to the light and f_att.
@@ -44,7 +47,7 @@ impl PacketScratch {
         (CHUNK_RAYS
             * (size_of::<Ray>()
                 + size_of::<Option<Hit>>()
-                + size_of::<Surface>()
+                + size_of::<Phong>()
                 + size_of::<Vec3>()
                 + size_of::<Ray>()
                 + size_of::<f32>()
@@ -75,31 +78,21 @@ impl Renderer<'_> {
 
             let tris = self.scene.triangles();
             sc.columns.fill(tris, &sc.rays, &sc.hits);
-            sc.surfaces.clear();
+            sc.phong.clear();
             sc.colors.clear();
             sc.passes.clear();
-            for (ray, _) in sc.rays.iter().zip(&sc.hits).filter(|(_, hit)| hit.is_some()) {
-                let i = sc.surfaces.len();
+            for (i, ray) in sc.rays.iter().zip(&sc.hits).filter(|(_, hit)| hit.is_some()).map(|(r, _)| r).enumerate() {
                 let (triangle, w) = sc.columns.triangle(i);
-                let cols = &sc.columns;
-                let s = Surface {
-                    instance: None,
-                    triangle,
-                    w,
-                    p: cols.p.get(i),
-                    geometric: cols.geometric.get(i),
-                    n: cols.n.get(i),
-                    a: cols.a.get(i),
-                    phong: self.phong_of(tris, triangle as usize, w),
-                };
-                let ambient = self.ambient(&s);
+                let phong = self.phong_of(tris, triangle as usize, w);
+                let ambient = self.ambient_of(&phong);
                 if c > 0 {
                     let at = sc.passes.len();
                     sc.passes.resize(at + c, 0.0);
+                    let s = sc.columns.surface(i, phong);
                     self.begin_passes(&s, ray.origin, &mut sc.passes[at..]).ambient(ambient);
                 }
                 sc.colors.push(ambient);
-                sc.surfaces.push(s);
+                sc.phong.push(phong);
             }
             for (index, light) in self.scene.lights().iter().enumerate() {
                 sc.shadow.clear();
@@ -109,7 +102,7 @@ impl Renderer<'_> {
                 sc.columns.light(light, &mut sc.light);
                 let shaped = has_shape(light);
                 let lc = &sc.light;
-                for (i, s) in sc.surfaces.iter().enumerate() {
+                for (i, phong) in sc.phong.iter().enumerate() {
                     if !lc.candidate[i] {
                         continue;
                     }
@@ -120,7 +113,7 @@ impl Renderer<'_> {
                     }
                     sc.shadow.push(shadow_ray);
                     sc.t_max.push(lc.t_max[i]);
-                    sc.terms.push((f * phong_terms_given(lc.n_dot_l[i], lc.r_dot_a[i], light, &s.phong), i as u32));
+                    sc.terms.push((f * phong_terms_given(lc.n_dot_l[i], lc.r_dot_a[i], light, phong), i as u32));
                     if c > 0 {
                         sc.pass_terms.push((sample.l, f));
                     }
@@ -134,10 +127,10 @@ impl Renderer<'_> {
                         sc.colors[i] += color;
                     }
                     if c > 0 {
-                        let s = &sc.surfaces[i];
+                        let s = sc.columns.surface(i, sc.phong[i]);
                         let mut passes = self.hit_passes(&mut sc.passes[i * c..(i + 1) * c]);
                         let transmit = if blocked { 0.0 } else { 1.0 };
-                        self.light_passes(&mut passes, index, s, light, sc.pass_terms[k], transmit);
+                        self.light_passes(&mut passes, index, &s, light, sc.pass_terms[k], transmit);
                     }
                 }
             }
@@ -145,8 +138,8 @@ impl Renderer<'_> {
             let mut next = 0;
             for (k, hit) in (start..end).zip(&sc.hits) {
                 if hit.is_some() {
-                    let s = &sc.surfaces[next];
-                    let (texture, emission) = self.texture_and_emission(s);
+                    let (triangle, w) = sc.columns.triangle(next);
+                    let (texture, emission) = self.texture_and_emission_at(None, triangle, w);
                     pixel.add(modulate(sc.colors[next], texture, emission), true);
                     if c > 0 {
                         let values = &mut sc.passes[next * c..(next + 1) * c];

@@ -629,7 +629,13 @@ impl<'a> Renderer<'a> {
 
     /// Step 6's ambient term: over every light, visible or not.
     pub fn ambient(&self, s: &Surface) -> Vec3 {
-        self.ambient_intensity * s.phong.ambient
+        self.ambient_of(&s.phong)
+    }
+
+    /// [`Renderer::ambient`] of a surface with coefficients `phong`.
+    #[inline(always)]
+    pub(crate) fn ambient_of(&self, phong: &Phong) -> Vec3 {
+        self.ambient_intensity * phong.ambient
     }
 
     /// Steps 3–6 for one light: its diffuse and specular contribution and
@@ -658,28 +664,45 @@ impl<'a> Renderer<'a> {
     /// base color texture, and the emission.
     #[inline]
     pub fn texture_and_emission(&self, s: &Surface) -> (Option<Vec3>, Vec3) {
-        let scene = self.scene;
-        let (tris, _) = self.triangles_of(s.instance);
-        let t = s.triangle as usize;
-        let material = &scene.materials()[tris.material_ids[t] as usize];
+        self.texture_and_emission_at(s.instance, s.triangle, s.w)
+    }
+
+    /// [`Renderer::texture_and_emission`] at barycentric weights `w` of
+    /// triangle `triangle` (of instance `instance`'s mesh, or of the world's
+    /// triangles). Inlined, so that an untextured material costs a load.
+    #[inline(always)]
+    pub(crate) fn texture_and_emission_at(
+        &self,
+        instance: Option<u32>,
+        triangle: u32,
+        w: Vec3,
+    ) -> (Option<Vec3>, Vec3) {
+        let (tris, _) = self.triangles_of(instance);
+        let material = &self.scene.materials()[tris.material_ids[triangle as usize] as usize];
         if material.texture.is_none() && material.emissive_texture.is_none() {
             return (None, material.emissive);
         }
-        self.sampled_texture_and_emission(s, tris, material)
+        self.sampled_texture_and_emission(triangle, w, tris, material)
     }
 
     /// [`Renderer::texture_and_emission`] for a material with a texture.
     #[inline(never)]
-    fn sampled_texture_and_emission(&self, s: &Surface, tris: &Triangles, material: &Material) -> (Option<Vec3>, Vec3) {
+    fn sampled_texture_and_emission(
+        &self,
+        triangle: u32,
+        w: Vec3,
+        tris: &Triangles,
+        material: &Material,
+    ) -> (Option<Vec3>, Vec3) {
         let scene = self.scene;
-        let t = s.triangle as usize;
+        let t = triangle as usize;
         let texture = material.texture.as_ref().map(|tex| {
-            let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
+            let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
             self.base_decode.sample(&scene.textures()[tex.texture as usize], tex, uv)
         });
         let mut emissive = material.emissive;
         if let Some(tex) = &material.emissive_texture {
-            let uv = tris.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
+            let uv = tris.emissive_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
             emissive *= self.emissive_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
         }
         (texture, emissive)

@@ -27,8 +27,11 @@ pub(crate) const TERM_LIMIT: f32 = (1u64 << 60) as f32;
 /// struct is built unless a ray goes on alone, [`PacketPrep::ray`]);
 /// lanes not in `valid` hold copies of a valid lane.
 pub(crate) struct PacketPrep {
-    /// Per ray, its axis permutation (`RayPrep::k`).
-    pub ks: [[u8; 3]; WIDTH],
+    /// The rays' axis permutations (`RayPrep::k`) as lane masks: bit r of
+    /// `kz[0]` where ray r's kz is 0, of `kz[1]` where it is 1 (else 2),
+    /// of `flip` where its kx and ky are swapped ([`permutation`]).
+    pub kz: [u8; 2],
+    pub flip: u8,
     /// Lanes holding a ray that can hit something.
     pub valid: u8,
     /// Per world axis, one lane per ray: `RayPrep::inv`, `lo4`, `hi4`.
@@ -69,7 +72,8 @@ impl PacketPrep {
     /// A packet with no valid lane, to be filled by [`PacketPrep::fill`].
     pub fn blank() -> PacketPrep {
         PacketPrep {
-            ks: [[0, 1, 2]; WIDTH],
+            kz: [0; 2],
+            flip: 0,
             valid: 0,
             inv: [Lanes8::default(); 3],
             lo: [Lanes8::default(); 3],
@@ -98,7 +102,7 @@ impl PacketPrep {
             inv4: Lanes4([inv[0], inv[1], inv[2], 0.0]),
             lo4: lane(&self.lo),
             hi4: lane(&self.hi),
-            k: self.ks[r],
+            k: permutation(self.kz[0] >> r & 1 != 0, self.kz[1] >> r & 1 != 0, self.flip >> r & 1 != 0),
             shear: [self.shear[0].0[r], self.shear[1].0[r], self.shear[2].0[r]],
             inv,
             near: self.near,
@@ -146,6 +150,7 @@ impl PacketPrep {
         p.far = first.far;
         p.k = first.k;
         p.shared_k = true;
+        (p.kz, p.flip) = ([0; 2], 0);
         for (i, prep) in preps.iter().enumerate() {
             let mut r = &first;
             if let Some(own) = prep {
@@ -155,7 +160,11 @@ impl PacketPrep {
                 r = own;
                 valid |= 1 << i;
             }
-            p.ks[i] = r.k;
+            let (kz0, kz1) = (r.k[2] == 0, r.k[2] == 1);
+            let flip = r.k != permutation(kz0, kz1, false);
+            p.kz[0] |= u8::from(kz0) << i;
+            p.kz[1] |= u8::from(kz1) << i;
+            p.flip |= u8::from(flip) << i;
             p.shared_k &= r.k == first.k;
             for a in 0..3 {
                 p.org[a].0[i] = r.org[a];
@@ -180,6 +189,22 @@ impl PacketPrep {
         p.valid = valid;
         Ok(())
     }
+}
+
+/// The axis permutation `[kx, ky, kz]` of `RayPrep::new`: kz is 0 where
+/// `kz0`, else 1 where `kz1`, else 2; then kx, ky follow kz cyclically,
+/// swapped where `flip` (the direction's kz component is negative).
+#[inline(always)]
+pub(crate) fn permutation(kz0: bool, kz1: bool, flip: bool) -> [u8; 3] {
+    let kz = if kz0 {
+        0
+    } else if kz1 {
+        1
+    } else {
+        2
+    };
+    let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
+    if flip { [ky, kx, kz] } else { [kx, ky, kz] }
 }
 
 /// Whether the tree's grid spacings allow packets (see [`TERM_LIMIT`]).

@@ -9,7 +9,7 @@ use std::arch::x86_64::*;
 
 use glam::Vec3;
 
-use super::prep::{Lanes8, NoPacket, PacketPrep, TERM_LIMIT, WIDTH};
+use super::prep::{Lanes8, NoPacket, PacketPrep, TERM_LIMIT, WIDTH, permutation};
 use crate::Ray;
 use crate::node::B_SLACK;
 use crate::simd_x86::Avx2;
@@ -22,29 +22,22 @@ impl Avx2 {
     }
 }
 
-/// Eight lanes of one component.
-type L = [f32; WIDTH];
-
 #[target_feature(enable = "avx2,fma")]
 fn fill_tf(p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
     debug_assert!(rays.len() <= WIDTH);
     let n = rays.len().min(WIDTH);
-    let mut o: [L; 3] = [[0.0; WIDTH]; 3];
-    let mut d: [L; 3] = [[0.0; WIDTH]; 3];
-    for (i, r) in rays[..n].iter().enumerate() {
-        for a in 0..3 {
-            o[a][i] = r.origin[a];
-            d[a][i] = r.direction[a];
-        }
-    }
-    // SAFETY: reads the 8 floats of `v`.
-    let load = |v: &L| unsafe { _mm256_loadu_ps(v.as_ptr()) };
+    // Lane i holds ray i (lanes past `n`: 0).
+    let lane = |f: fn(&Ray) -> f32| {
+        let v: [f32; WIDTH] = std::array::from_fn(|i| rays.get(i).map_or(0.0, f));
+        // SAFETY: reads the 8 floats of `v`.
+        unsafe { _mm256_loadu_ps(v.as_ptr()) }
+    };
+    let (mut ox, mut oy, mut oz) = (lane(|r| r.origin.x), lane(|r| r.origin.y), lane(|r| r.origin.z));
+    let (mut dx, mut dy, mut dz) = (lane(|r| r.direction.x), lane(|r| r.direction.y), lane(|r| r.direction.z));
     let zero = _mm256_setzero_ps();
     let sign = _mm256_set1_ps(-0.0);
     let abs = |v: __m256| _mm256_andnot_ps(sign, v);
     let finite = |v: __m256| _mm256_cmp_ps::<_CMP_LT_OQ>(abs(v), _mm256_set1_ps(f32::INFINITY));
-    let (mut ox, mut oy, mut oz) = (load(&o[0]), load(&o[1]), load(&o[2]));
-    let (mut dx, mut dy, mut dz) = (load(&d[0]), load(&d[1]), load(&d[2]));
 
     // RayPrep::new's refusals: non-finite origin or direction, zero direction.
     let ok = _mm256_and_ps(
@@ -126,39 +119,33 @@ fn fill_tf(p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<()
         return Err(NoPacket::Incoherent);
     }
 
-    let store = |v: __m256| {
-        let mut l = Lanes8::default();
-        // SAFETY: writes the 8 floats of `l`, 32-byte aligned (`Lanes8`).
-        unsafe { _mm256_store_ps(l.0.as_mut_ptr(), v) };
-        l
+    let store = |to: &mut Lanes8, v: __m256| {
+        // SAFETY: writes the 8 floats of `to`, 32-byte aligned (`Lanes8`).
+        unsafe { _mm256_store_ps(to.0.as_mut_ptr(), v) };
     };
-    let (o, inv_l, lo_l, hi_l) = ([ox, oy, oz].map(store), inv.map(store), lo.map(store), hi.map(store));
-    let shear_l = shear.map(store);
-    let kz0m = _mm256_movemask_ps(kz0) as u32;
-    let kz1m = _mm256_movemask_ps(kz1) as u32;
-    let flipm = _mm256_movemask_ps(flip) as u32;
+    for (a, o) in [ox, oy, oz].into_iter().enumerate() {
+        store(&mut p.org[a], o);
+        store(&mut p.inv[a], inv[a]);
+        store(&mut p.lo[a], lo[a]);
+        store(&mut p.hi[a], hi[a]);
+        store(&mut p.shear[a], shear[a]);
+    }
+    let kz0m = _mm256_movemask_ps(kz0) as u32 as u8;
+    let kz1m = _mm256_movemask_ps(kz1) as u32 as u8;
+    let flipm = _mm256_movemask_ps(flip) as u32 as u8;
     let mut near = [0u8; 3];
     let mut far = [0u8; 3];
-    let mut ks = [[0u8; 3]; WIDTH];
     for a in 0..3 {
         let negative = (signs[a] >> first) & 1;
         near[a] = 2 * a as u8 + negative;
         far[a] = 2 * a as u8 + 1 - negative;
     }
-    for (i, k) in ks.iter_mut().enumerate() {
-        let kz = if kz0m & (1 << i) != 0 {
-            0
-        } else if kz1m & (1 << i) != 0 {
-            1
-        } else {
-            2
-        };
-        let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
-        if flipm & (1 << i) != 0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        *k = [kx, ky, kz];
-    }
+    // Lanes without a valid ray hold the first valid one's values, so the
+    // rays share a permutation where each mask is all or nothing.
+    let uniform = |m: u8| m == 0 || m == 0xff;
+    (p.kz, p.flip) = ([kz0m, kz1m], flipm);
+    p.k = permutation(kz0m & 1 != 0, kz1m & 1 != 0, flipm & 1 != 0);
+    p.shared_k = uniform(kz0m) && uniform(kz1m) && uniform(flipm);
     let hmin = |v: __m256| {
         let m = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
         let m = _mm_min_ps(m, _mm_movehl_ps(m, m));
@@ -178,11 +165,6 @@ fn fill_tf(p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<()
     for v in [&mut p.inv_min, &mut p.inv_max, &mut p.lo_min, &mut p.hi_max] {
         v[3] = 0.0;
     }
-    (p.inv, p.lo, p.hi) = (inv_l, lo_l, hi_l);
-    (p.org, p.shear) = (o, shear_l);
-    p.k = ks[first as usize];
-    p.ks = ks;
-    p.shared_k = ks.iter().all(|k| *k == p.k);
     (p.near, p.far, p.valid) = (near, far, valid);
     Ok(())
 }
