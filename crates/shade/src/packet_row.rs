@@ -139,9 +139,11 @@ impl Renderer<'_> {
             for (k, hit) in (start..end).zip(&sc.hits) {
                 if hit.is_some() {
                     let (triangle, w) = sc.columns.triangle(next);
-                    let (texture, emission) = self.texture_and_emission_at(None, triangle, w);
-                    pixel.add(modulate(sc.colors[next], texture, emission), true);
-                    if c > 0 {
+                    if c == 0 {
+                        pixel.add(self.finished_color(None, triangle, w, sc.colors[next]), true);
+                    } else {
+                        let (texture, emission) = self.texture_and_emission_at(None, triangle, w);
+                        pixel.add(modulate(sc.colors[next], texture, emission), true);
                         let values = &mut sc.passes[next * c..(next + 1) * c];
                         self.hit_passes(values).finish(texture, emission);
                         add_scaled(&mut sc.pixel_passes, 1.0, values);

@@ -286,24 +286,20 @@ impl<'a> Renderer<'a> {
     /// Camera rays `start..end` of row `j` (ray `k` is sample `k % spp` of
     /// pixel `k / spp`) into `rays`.
     pub fn camera_rays(&self, j: u32, start: usize, end: usize, rays: &mut Vec<Ray>) {
-        let spp = self.spp();
         rays.clear();
-        let sample = |k: usize| {
-            let (i, s) = ((k / spp) as u32, (k % spp) as u32);
-            let (u, v) = self.sampler.offset(i, j, s);
-            (i, u, v)
-        };
+        let mut cursor = self.sampler.cursor(start);
+        let mut sample = || self.sampler.next(&mut cursor, j);
         let mut k = start;
         while k + WIDTH <= end {
-            let (a, b, c, d) = (sample(k), sample(k + 1), sample(k + 2), sample(k + 3));
+            let (a, b, c, d) = (sample(), sample(), sample(), sample());
             match self.camera.rays4([a.0, b.0, c.0, d.0], j, [a.1, b.1, c.1, d.1], [a.2, b.2, c.2, d.2]) {
                 Some(four) => rays.extend_from_slice(&four),
-                None => break,
+                None => rays.extend([a, b, c, d].map(|(i, u, v)| self.camera.ray(i, j, u, v))),
             }
             k += WIDTH;
         }
-        for k in k..end {
-            let (i, u, v) = sample(k);
+        for _ in k..end {
+            let (i, u, v) = sample();
             rays.push(self.camera.ray(i, j, u, v));
         }
     }
@@ -685,6 +681,20 @@ impl<'a> Renderer<'a> {
         self.sampled_texture_and_emission(triangle, w, tris, material)
     }
 
+    /// `modulate(color, texture_and_emission_at(…))`: the finished color of
+    /// a hit whose lights summed to `color`. The untextured case stays in
+    /// registers (no pair of results through memory).
+    #[inline(always)]
+    pub(crate) fn finished_color(&self, instance: Option<u32>, triangle: u32, w: Vec3, color: Vec3) -> Vec3 {
+        let (tris, _) = self.triangles_of(instance);
+        let material = &self.scene.materials()[tris.material_ids[triangle as usize] as usize];
+        if material.texture.is_none() && material.emissive_texture.is_none() {
+            return modulate(color, None, material.emissive);
+        }
+        let (texture, emission) = self.sampled_texture_and_emission(triangle, w, tris, material);
+        modulate(color, texture, emission)
+    }
+
     /// [`Renderer::texture_and_emission`] for a material with a texture.
     #[inline(never)]
     fn sampled_texture_and_emission(
@@ -711,6 +721,7 @@ impl<'a> Renderer<'a> {
 
 /// Steps 7–8: the texture modulates the whole color, then emission is
 /// added, unmodulated and unshadowed.
+#[inline(always)]
 pub(crate) fn modulate(mut color: Vec3, texture: Option<Vec3>, emission: Vec3) -> Vec3 {
     if let Some(t) = texture {
         color *= t;

@@ -40,16 +40,58 @@ impl PixelSampler {
     /// Offset (u, v) ∈ [0, 1)² of sample `s` of pixel (i, j).
     #[inline]
     pub fn offset(&self, i: u32, j: u32, s: u32) -> (f32, f32) {
+        self.offset_in_cell(i, j, s, s % self.cols, s / self.cols)
+    }
+
+    /// [`PixelSampler::offset`] of sample `s`, whose stratum is column
+    /// `cx`, row `cy` (`s % cols`, `s / cols`).
+    #[inline(always)]
+    fn offset_in_cell(&self, i: u32, j: u32, s: u32, cx: u32, cy: u32) -> (f32, f32) {
         if self.spp <= 1 {
             return (0.5, 0.5);
         }
         let mut rng = PixelRng::new(i, j);
         rng.skip(2 * s as u64);
-        let (cx, cy) = (s % self.cols, s / self.cols);
         let u = (cx as f32 + rng.next_f32()) / self.cols as f32;
         let v = (cy as f32 + rng.next_f32()) / self.rows as f32;
         (u.min(ONE_BELOW_ONE), v.min(ONE_BELOW_ONE))
     }
+
+    /// A cursor at sample `k` of a row (sample `k % spp` of pixel column
+    /// `k / spp`), for [`PixelSampler::next`].
+    pub fn cursor(&self, k: usize) -> SampleCursor {
+        let spp = self.spp.max(1) as usize;
+        let s = (k % spp) as u32;
+        SampleCursor { i: (k / spp) as u32, s, cx: s % self.cols, cy: s / self.cols }
+    }
+
+    /// The cursor's pixel column and its sample's [`PixelSampler::offset`]
+    /// in row `j`; the cursor moves on to the next sample of the row (no
+    /// division per sample).
+    #[inline(always)]
+    pub fn next(&self, c: &mut SampleCursor, j: u32) -> (u32, f32, f32) {
+        let (u, v) = self.offset_in_cell(c.i, j, c.s, c.cx, c.cy);
+        let i = c.i;
+        c.s += 1;
+        c.cx += 1;
+        if c.cx == self.cols {
+            (c.cx, c.cy) = (0, c.cy + 1);
+        }
+        if c.s >= self.spp {
+            *c = SampleCursor { i: i + 1, s: 0, cx: 0, cy: 0 };
+        }
+        (i, u, v)
+    }
+}
+
+/// Where [`PixelSampler::next`] is in a row: pixel column `i`, its sample
+/// `s` and that sample's stratum (column `cx`, row `cy`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SampleCursor {
+    i: u32,
+    s: u32,
+    cx: u32,
+    cy: u32,
 }
 
 /// The stratification grid for `spp` samples: rows × cols = spp, rows the
@@ -127,6 +169,24 @@ mod tests {
                 assert_eq!((a.to_bits(), b.to_bits()), (u.to_bits(), v.to_bits()), "spp {spp} sample {s}");
                 s += 1;
             });
+        }
+    }
+
+    #[test]
+    fn a_cursor_walks_the_row_as_offset_does() {
+        for spp in [0, 1, 2, 3, 6, 16, 17] {
+            let sampler = PixelSampler::new(spp);
+            let per_pixel = spp.max(1) as usize;
+            for start in [0, 1, per_pixel - 1, per_pixel, 5 * per_pixel + 2] {
+                let mut cursor = sampler.cursor(start);
+                for k in start..start + 4 * per_pixel + 3 {
+                    let (i, u, v) = sampler.next(&mut cursor, 9);
+                    let (want_i, s) = ((k / per_pixel) as u32, (k % per_pixel) as u32);
+                    let (a, b) = sampler.offset(want_i, 9, s);
+                    assert_eq!(i, want_i, "spp {spp} start {start} sample {k}");
+                    assert_eq!((u.to_bits(), v.to_bits()), (a.to_bits(), b.to_bits()), "spp {spp} sample {k}");
+                }
+            }
         }
     }
 

@@ -41,14 +41,7 @@ pub(crate) fn closest_packet<K: PacketKernel>(
     }
     stack.push(Entry { node: 0, rays: p.valid, dist: 0.0 });
     while let Some(e) = stack.pop() {
-        let mut rays = 0u8;
-        let mut ub = 0.0f32;
-        for_each_bit(e.rays, |r| {
-            if e.dist <= grown.0[r] * (1.0 + T_SLACK) {
-                rays |= 1 << r;
-                ub = ub.max(grown.0[r]);
-            }
-        });
+        let (rays, ub) = reaching(e.rays, e.dist, &grown);
         if rays == 0 {
             continue;
         }
@@ -122,6 +115,22 @@ pub(crate) fn closest_packet<K: PacketKernel>(
         }
     }
     best
+}
+
+/// The rays of `rays` whose enlarged limit (`grown`, with the box tests'
+/// slack) reaches an entry at distance `dist`, and the largest of their
+/// limits (0 when none). Branch-free over the 8 lanes.
+#[inline(always)]
+pub(crate) fn reaching(rays: u8, dist: f32, grown: &Lanes8) -> (u8, f32) {
+    let mut m = 0u8;
+    let mut ub = 0.0f32;
+    for r in 0..WIDTH {
+        let g = grown.0[r];
+        let ok = ((rays >> r) & 1 != 0) & (dist <= g * (1.0 + T_SLACK));
+        m |= u8::from(ok) << r;
+        ub = if ok { ub.max(g) } else { ub };
+    }
+    (m, ub)
 }
 
 /// Calls `f` with the index of each set bit of a node's slot mask (the

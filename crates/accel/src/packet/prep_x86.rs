@@ -26,11 +26,18 @@ impl Avx2 {
 fn fill_tf(p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
     debug_assert!(rays.len() <= WIDTH);
     let n = rays.len().min(WIDTH);
-    // Lane i holds ray i (lanes past `n`: 0).
+    // Lane i holds ray i; a short group is padded with zero rays (which
+    // `valid` masks off) so that the lanes load without a branch.
+    let mut padded = [Ray { origin: Vec3::ZERO, direction: Vec3::ZERO }; WIDTH];
+    let r: &[Ray; WIDTH] = match rays.try_into() {
+        Ok(full) => full,
+        Err(_) => {
+            padded[..n].copy_from_slice(&rays[..n]);
+            &padded
+        }
+    };
     let lane = |f: fn(&Ray) -> f32| {
-        let v: [f32; WIDTH] = std::array::from_fn(|i| rays.get(i).map_or(0.0, f));
-        // SAFETY: reads the 8 floats of `v`.
-        unsafe { _mm256_loadu_ps(v.as_ptr()) }
+        _mm256_setr_ps(f(&r[0]), f(&r[1]), f(&r[2]), f(&r[3]), f(&r[4]), f(&r[5]), f(&r[6]), f(&r[7]))
     };
     let (mut ox, mut oy, mut oz) = (lane(|r| r.origin.x), lane(|r| r.origin.y), lane(|r| r.origin.z));
     let (mut dx, mut dy, mut dz) = (lane(|r| r.direction.x), lane(|r| r.direction.y), lane(|r| r.direction.z));
