@@ -9,11 +9,10 @@
 //! (ambient, then the lights in scene order, then texture and emission).
 use glam::Vec3;
 use strahl_accel::{Hit, Ray};
+use strahl_scene::Phong;
 
 use crate::hit_columns::{HitColumns, LightColumns};
 use crate::lighting::{has_shape, phong_terms_given, shape_factor};
-use strahl_scene::Phong;
-
 use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, add_scaled, average_into, modulate};
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows
