@@ -289,16 +289,15 @@ impl<'a> Renderer<'a> {
         rays.clear();
         let mut cursor = self.sampler.cursor(start);
         let mut sample = || self.sampler.next(&mut cursor, j);
-        let mut k = start;
-        while k + WIDTH <= end {
+        let n = end - start;
+        for _ in 0..n / WIDTH {
             let (a, b, c, d) = (sample(), sample(), sample(), sample());
             match self.camera.rays4([a.0, b.0, c.0, d.0], j, [a.1, b.1, c.1, d.1], [a.2, b.2, c.2, d.2]) {
                 Some(four) => rays.extend_from_slice(&four),
                 None => rays.extend([a, b, c, d].map(|(i, u, v)| self.camera.ray(i, j, u, v))),
             }
-            k += WIDTH;
         }
-        for _ in k..end {
+        for _ in 0..n % WIDTH {
             let (i, u, v) = sample();
             rays.push(self.camera.ray(i, j, u, v));
         }
@@ -673,9 +672,8 @@ impl<'a> Renderer<'a> {
         triangle: u32,
         w: Vec3,
     ) -> (Option<Vec3>, Vec3) {
-        let (tris, _) = self.triangles_of(instance);
-        let material = &self.scene.materials()[tris.material_ids[triangle as usize] as usize];
-        if material.texture.is_none() && material.emissive_texture.is_none() {
+        let (tris, material) = self.material_at(instance, triangle);
+        if !textured(material) {
             return (None, material.emissive);
         }
         self.sampled_texture_and_emission(triangle, w, tris, material)
@@ -686,13 +684,20 @@ impl<'a> Renderer<'a> {
     /// registers (no pair of results through memory).
     #[inline(always)]
     pub(crate) fn finished_color(&self, instance: Option<u32>, triangle: u32, w: Vec3, color: Vec3) -> Vec3 {
-        let (tris, _) = self.triangles_of(instance);
-        let material = &self.scene.materials()[tris.material_ids[triangle as usize] as usize];
-        if material.texture.is_none() && material.emissive_texture.is_none() {
+        let (tris, material) = self.material_at(instance, triangle);
+        if !textured(material) {
             return modulate(color, None, material.emissive);
         }
         let (texture, emission) = self.sampled_texture_and_emission(triangle, w, tris, material);
         modulate(color, texture, emission)
+    }
+
+    /// The triangles `triangle` indexes (of instance `instance`'s mesh, or
+    /// the world's) and its material.
+    #[inline(always)]
+    fn material_at(&self, instance: Option<u32>, triangle: u32) -> (&'a Triangles, &'a Material) {
+        let (tris, _) = self.triangles_of(instance);
+        (tris, &self.scene.materials()[tris.material_ids[triangle as usize] as usize])
     }
 
     /// [`Renderer::texture_and_emission`] for a material with a texture.
@@ -717,6 +722,12 @@ impl<'a> Renderer<'a> {
         }
         (texture, emissive)
     }
+}
+
+/// Whether a material has a base color or emissive texture to sample.
+#[inline(always)]
+fn textured(material: &Material) -> bool {
+    material.texture.is_some() || material.emissive_texture.is_some()
 }
 
 /// Steps 7–8: the texture modulates the whole color, then emission is
