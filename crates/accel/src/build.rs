@@ -261,6 +261,31 @@ mod tests {
     use super::*;
     use obvhs::bvh2::node::Bvh2Node;
 
+    /// The wide tree's layout does not depend on the thread count: one
+    /// thread walks serially, more emit the top levels' subtrees as
+    /// parallel regions appended in the same order.
+    #[test]
+    fn layout_is_the_same_for_any_thread_count() {
+        let mut rng = fastrand::Rng::with_seed(5);
+        let tris: Vec<[Vec3; 3]> = (0..20_000)
+            .map(|_| {
+                let c = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 10.0;
+                [c, c + Vec3::new(rng.f32(), 0.0, rng.f32()) * 0.3, c + Vec3::new(0.0, rng.f32(), rng.f32()) * 0.3]
+            })
+            .collect();
+        let build = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+            pool.install(|| Bvh::build(&tris))
+        };
+        let one = build(1);
+        assert!(one.nodes.len() > 1_000);
+        for threads in [2, 3, 8] {
+            let other = build(threads);
+            assert!(one.nodes == other.nodes, "nodes differ with {threads} threads");
+            assert_eq!(one.ids, other.ids, "slots differ with {threads} threads");
+        }
+    }
+
     /// A binary tree that is one long chain (each inner node has a leaf and
     /// the rest of the chain): the conversion must not overflow the stack.
     #[test]

@@ -4,12 +4,14 @@
 //! Laine (HPG 2017, §3.1), as obvhs' converter does: for every binary node
 //! `n` and every `i` in 0..7, the SAH cost of representing `n`'s subtree
 //! as at most `i + 1` children of a wide node (a leaf of ≤ 3 triangles, a
-//! wide inner node, or a split among both binary children). Three
-//! parallel passes: the
-//! programme (bottom-up), the size of every wide subtree (nodes, slots),
-//! then the nodes and slots themselves (top-down, each subtree into its
-//! own pre-sized region): each node's inner children are consecutive, and
-//! each node's leaf triangles start on a whole block of slots.
+//! wide inner node, or a split among both binary children). Two parallel
+//! passes: the programme (bottom-up), then the nodes and slots (top-down,
+//! depth first, appended as they are made): each node's inner children are
+//! consecutive, followed by their subtrees in slot order, and each node's
+//! leaf triangles start on a whole block of slots. Near the root the
+//! children's subtrees are made by parallel tasks into regions of their
+//! own, appended in slot order afterwards, so the layout is the same for
+//! any number of threads.
 //!
 //! The passes recurse once per binary level; `build.rs` runs them
 //! single-threaded on a big stack when the binary tree is very deep.
@@ -26,10 +28,13 @@ use crate::quantize::requantize;
 const PRIM_COST: f32 = 0.3;
 /// Largest leaf (the CWBVH meta byte counts up to 3 in unary).
 const MAX_LEAF: u32 = 3;
-/// Binary levels near the root at which work is forked onto the pool
-/// (2^12 tasks are plenty for any core count; below, forking costs more
-/// than it gains).
+/// Binary levels near the root at which the programme is forked onto the
+/// pool (2^12 tasks are plenty for any core count; below, forking costs
+/// more than it gains).
 const FORK_LEVELS: u32 = 12;
+/// Wide levels near the root whose children are emitted in parallel (up
+/// to 64 tasks): each task's nodes are copied once more per level.
+const FORK_WIDE_LEVELS: u32 = 2;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 enum Kind {
@@ -232,56 +237,20 @@ impl Collapser<'_> {
         slots
     }
 
-    /// Wide nodes and triangle slots in the subtree of the wide node at `n`.
-    fn measure(&self, n: usize, level: u32, choices: &[[Choice; 7]], sizes: &Disjoint<(u32, u32)>) -> (u32, u32) {
-        let mut kids = Kids::default();
-        self.children(n, 0, choices, &mut kids);
-        let mut own = 0;
-        let mut inner = Kids::default();
-        for &k in kids.as_slice() {
-            if self.is_inner_child(k, choices) {
-                inner.push(k);
-            } else {
-                own += self.prims(k, &mut [0; 3], 0) as u32;
-            }
-        }
-        let (mut nodes, mut slots) = (1, own.div_ceil(LANES as u32) * LANES as u32);
-        let mut add = |(a, b): (u32, u32)| {
-            nodes += a;
-            slots += b;
-        };
-        // One wide level is about three binary ones.
-        if self.fork(3 * level) {
-            use rayon::prelude::*;
-            let sub: Vec<(u32, u32)> =
-                inner.as_slice().par_iter().map(|&k| self.measure(k, level + 1, choices, sizes)).collect();
-            sub.into_iter().for_each(&mut add);
-        } else {
-            inner.as_slice().iter().for_each(|&k| add(self.measure(k, level + 1, choices, sizes)));
-        }
-        // SAFETY: only the call for wide node n writes index n.
-        unsafe { sizes.write(n, (nodes, slots)) };
-        (nodes, slots)
+    /// Whether the children of a wide node `level` wide levels below the
+    /// root are emitted as parallel tasks.
+    fn fork_wide(&self, level: u32) -> bool {
+        self.parallel && level < FORK_WIDE_LEVELS && rayon::current_num_threads() > 1
     }
 
-    /// Writes the wide node at `n` into `me` (its index is `me_index`), its
-    /// descendants into `desc` (starting at index `desc_base`), and its
-    /// subtree's triangle slots into `slots` (starting at `slot_base`).
-    #[allow(clippy::too_many_arguments)]
-    fn emit(
-        &self,
-        n: usize,
-        level: u32,
-        me: &mut Node,
-        desc: &mut [Node],
-        desc_base: u32,
-        slots: &mut [u32],
-        slot_base: u32,
-        choices: &[[Choice; 7]],
-        sizes: &[(u32, u32)],
-    ) {
+    /// Writes the wide node at binary node `n` into `out.nodes[me]` and
+    /// appends its subtree: its leaf triangles' slots (padded to a whole
+    /// block), a block for its inner children, then each inner child's
+    /// subtree in slot order.
+    fn emit(&self, n: usize, level: u32, me: usize, out: &mut Region, choices: &[[Choice; 7]]) {
         let kids = self.slotted_children(n, choices);
-        let mut node = Node { child_base: desc_base, slot_base, ..Default::default() };
+        let slot_base = out.slots.len();
+        let mut node = Node { child_base: out.nodes.len() as u32, slot_base: slot_base as u32, ..Default::default() };
         let mut child_boxes = [Aabb::empty(); 8];
         let mut inner = Kids::default();
         let mut offset = 0u32;
@@ -296,40 +265,51 @@ impl Collapser<'_> {
                 let mut p = [0; 3];
                 let len = self.prims(k, &mut p, 0);
                 node.meta[s] = offset as u8 | ([0, 0b0010_0000, 0b0110_0000, 0b1110_0000][len]);
-                slots[offset as usize..offset as usize + len].copy_from_slice(&p[..len]);
+                out.slots.extend_from_slice(&p[..len]);
                 offset += len as u32;
             }
         }
+        out.slots.resize(slot_base + offset.div_ceil(LANES as u32) as usize * LANES, u32::MAX);
         requantize(&mut node, self.bvh2.nodes[n].aabb(), &child_boxes);
-        *me = node;
+        out.nodes[me] = node;
 
-        let own_slots = offset.div_ceil(LANES as u32) * LANES as u32;
         let inner = inner.as_slice();
-        let (children, mut rest) = desc.split_at_mut(inner.len());
-        let (_, mut slot_rest) = slots.split_at_mut(own_slots as usize);
-        let mut next_desc = desc_base + inner.len() as u32;
-        let mut next_slot = slot_base + own_slots;
-        let mut jobs = Vec::with_capacity(inner.len());
-        for (&k, child) in inner.iter().zip(children.iter_mut()) {
-            let (nodes, nslots) = sizes[k];
-            let (d, r) = std::mem::take(&mut rest).split_at_mut(nodes as usize - 1);
-            let (sl, sr) = std::mem::take(&mut slot_rest).split_at_mut(nslots as usize);
-            jobs.push((k, child, d, next_desc, sl, next_slot));
-            rest = r;
-            slot_rest = sr;
-            next_desc += nodes - 1;
-            next_slot += nslots;
-        }
-        let run = |(k, child, d, db, sl, sb): (usize, &mut Node, &mut [Node], u32, &mut [u32], u32)| {
-            self.emit(k, level + 1, child, d, db, sl, sb, choices, sizes)
-        };
-        if self.fork(3 * level) {
+        let first = out.nodes.len();
+        out.nodes.resize(first + inner.len(), Node::default());
+        if self.fork_wide(level) {
             use rayon::prelude::*;
-            jobs.into_par_iter().for_each(run);
+            // Each child's subtree in a region of its own (its node first),
+            // then appended in order: the layout of the serial walk.
+            let regions: Vec<Region> = inner
+                .par_iter()
+                .map(|&k| {
+                    let mut r = Region { nodes: vec![Node::default()], slots: Vec::new() };
+                    self.emit(k, level + 1, 0, &mut r, choices);
+                    r
+                })
+                .collect();
+            for (i, r) in regions.into_iter().enumerate() {
+                // Region index j ≥ 1 lands at out.nodes.len() + j − 1.
+                let (nb, sb) = (out.nodes.len() as u32 - 1, out.slots.len() as u32);
+                let mut moved =
+                    r.nodes.iter().map(|x| Node { child_base: x.child_base + nb, slot_base: x.slot_base + sb, ..*x });
+                out.nodes[first + i] = moved.next().expect("the child's own node");
+                out.nodes.extend(moved);
+                out.slots.extend_from_slice(&r.slots);
+            }
         } else {
-            jobs.into_iter().for_each(run);
+            for (i, &k) in inner.iter().enumerate() {
+                self.emit(k, level + 1, first + i, out, choices);
+            }
         }
     }
+}
+
+/// Wide nodes and triangle slots as laid out so far; `child_base` and
+/// `slot_base` count from the start of these vectors.
+struct Region {
+    nodes: Vec<Node>,
+    slots: Vec<u32>,
 }
 
 /// Collapses `bvh2` (PLOC output: one primitive per binary leaf) into the
@@ -355,11 +335,11 @@ fn run(c: Collapser) -> Option<Wide> {
     if c.too_deep.load(Ordering::Relaxed) {
         return None;
     }
-    let mut sizes = vec![(0u32, 0u32); n];
-    let (nodes, slots) = c.measure(0, 0, &choices, &Disjoint(sizes.as_mut_ptr(), n));
-    let mut out_nodes = vec![Node::default(); nodes as usize];
-    let mut out_slots = vec![u32::MAX; slots as usize];
-    let (root, desc) = out_nodes.split_first_mut().expect("at least the root");
-    c.emit(0, 0, root, desc, 1, &mut out_slots, 0, &choices, &sizes);
-    Some(Wide { nodes: out_nodes, slots: out_slots })
+    // Room for a wide node per 4 triangles and 3 slots per 2, more than
+    // trees take (the dragon: 1 per 8, 7 per 6); untouched room costs nothing.
+    let tris = n.div_ceil(2);
+    let mut out = Region { nodes: Vec::with_capacity(tris / 4 + 1), slots: Vec::with_capacity(tris * 3 / 2 + LANES) };
+    out.nodes.push(Node::default());
+    c.emit(0, 0, 0, &mut out, &choices);
+    Some(Wide { nodes: out.nodes, slots: out.slots })
 }

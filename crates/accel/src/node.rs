@@ -33,7 +33,7 @@ pub(crate) const B_SLACK: f32 = 16.0 * f32::EPSILON;
 pub(crate) const T_SLACK: f32 = 16.0 * f32::EPSILON;
 
 /// An 8-wide compressed BVH node (80 bytes).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(16))]
 pub(crate) struct Node {
     /// Minimum corner of the node's box, world space.

@@ -30,6 +30,7 @@ fn pow2(k: i32) -> f64 {
 }
 
 impl Grid {
+    #[inline(always)]
     fn new(p: f32, max: f32) -> (Grid, u8) {
         let p = p as f64;
         let max = max as f64;
@@ -81,6 +82,25 @@ impl Grid {
 /// `c`'s decoded box contains `child_bounds[c]` (ignored for empty
 /// children). Keeps the child order, kinds and indices.
 pub(crate) fn requantize(node: &mut Node, bounds: &Aabb, child_bounds: &[Aabb; 8]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd_x86::Avx2::detect().is_some() {
+        // SAFETY: the CPU has AVX2 (just detected).
+        return unsafe { requantize_avx2(node, bounds, child_bounds) };
+    }
+    requantize_with(node, bounds, child_bounds);
+}
+
+/// [`requantize`] with the 8-lane loops in AVX2 (4 `f64` lanes instead of
+/// 2): the same operations, so the same planes (Rust never fuses a
+/// multiply and an add on its own).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn requantize_avx2(node: &mut Node, bounds: &Aabb, child_bounds: &[Aabb; 8]) {
+    requantize_with(node, bounds, child_bounds);
+}
+
+#[inline(always)]
+fn requantize_with(node: &mut Node, bounds: &Aabb, child_bounds: &[Aabb; 8]) {
     for a in 0..3 {
         let (grid, e) = Grid::new(bounds.min[a], bounds.max[a]);
         node.p[a] = bounds.min[a];
@@ -99,6 +119,7 @@ impl Grid {
     /// [`Grid::floor`] of 8 values: a closed-form guess for all lanes at
     /// once (straight-line code the compiler vectorizes), checked exactly;
     /// the rare lane whose guess fails the check takes the scalar search.
+    #[inline(always)]
     fn floor8(&self, xs: &[f32; 8]) -> [u8; 8] {
         let mut q = [0i32; 8];
         let mut ok = true;
@@ -113,6 +134,7 @@ impl Grid {
     }
 
     /// [`Grid::ceil`] of 8 values, as [`Grid::floor8`].
+    #[inline(always)]
     fn ceil8(&self, xs: &[f32; 8]) -> [u8; 8] {
         let mut q = [0i32; 8];
         let mut ok = true;

@@ -11,10 +11,12 @@
 //! hit one shadow ray toward the first light, made as the renderer makes
 //! it. Each figure is the median of `BENCH_RUNS` (default 5) runs; the
 //! packet answers are checked against the single-ray ones first.
+//! `BENCH_QUALITY=fast|high` builds the tree with that preset instead of
+//! the renderer's (`Balanced`).
 use std::path::PathBuf;
 use std::time::Instant;
 
-use strahl_accel::{Bvh, Hit, Ray, offset_ray_origin};
+use strahl_accel::{BuildQuality, Bvh, Hit, Ray, offset_ray_origin};
 use strahl_scene::{LoadOptions, load};
 use strahl_shade::{CameraRays, LightSample, pixel_samples};
 
@@ -50,10 +52,15 @@ fn main() {
         return;
     }
     let scene = load(&path, &LoadOptions::default()).expect("the bench scene loads");
-    let bvh = Bvh::build(scene.positions());
+    let quality = match std::env::var("BENCH_QUALITY").as_deref() {
+        Ok("fast") => BuildQuality::Fast,
+        Ok("high") => BuildQuality::High,
+        _ => BuildQuality::Balanced,
+    };
+    let bvh = Bvh::build_with(scene.positions(), quality);
     let camera = CameraRays::new(scene.active_camera(), WIDTH, HEIGHT);
     let light = scene.lights().first().expect("the bench scene has a light");
-    println!("bundles: {} triangles, medians of {runs} runs, one thread", scene.positions().len());
+    println!("bundles: {} triangles ({quality:?} build), medians of {runs} runs, one thread", scene.positions().len());
     println!(
         "{:>4} {:>8} | {:>12} {:>12} {:>7} | {:>12} {:>12} {:>7}",
         "spp", "rays", "closest pkt", "closest 1", "ratio", "shadow pkt", "shadow 1", "ratio"
