@@ -212,25 +212,36 @@ impl Bvh {
     fn lay_out(&mut self, wide: Wide, owner: &[u32], valid: &[u32], triangles: &[[Vec3; 3]]) {
         // Slot → binary primitive (a box) → its index into `valid` → input id.
         let tri_of = |prim: u32| valid[owner[prim as usize] as usize];
-        let (blocks, ids): (Vec<TriBlock>, Vec<[u32; LANES]>) = wide
-            .slots
-            .par_chunks(LANES)
-            .map(|prims| {
-                let mut block = TriBlock::default();
-                let mut ids = [u32::MAX; LANES];
-                for (lane, &prim) in prims.iter().enumerate() {
+        // Slots run in tree order, triangles in the file's: nearly every
+        // copy misses the cache, so the triangle `AHEAD` slots on is fetched
+        // meanwhile.
+        const AHEAD: usize = 16;
+        const CHUNK: usize = 256;
+        let slots = &wide.slots;
+        let mut blocks = vec![TriBlock::default(); slots.len() / LANES];
+        let mut ids = vec![u32::MAX; slots.len()];
+        blocks.par_chunks_mut(CHUNK).zip(ids.par_chunks_mut(CHUNK * LANES)).enumerate().for_each(
+            |(chunk, (blocks, ids))| {
+                let first = chunk * CHUNK * LANES;
+                for (i, id) in ids.iter_mut().enumerate() {
+                    #[cfg(target_arch = "x86_64")]
+                    if let Some(&next) = slots.get(first + i + AHEAD).filter(|&&p| p != u32::MAX) {
+                        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+                        let at = &triangles[tri_of(next) as usize] as *const [Vec3; 3] as *const i8;
+                        // SAFETY: SSE is part of x86-64; a prefetch never faults.
+                        unsafe { _mm_prefetch::<_MM_HINT_T0>(at) };
+                    }
+                    let prim = slots[first + i];
                     if prim != u32::MAX {
-                        let id = tri_of(prim);
-                        block.set(lane, &triangles[id as usize]);
-                        ids[lane] = id;
+                        *id = tri_of(prim);
+                        blocks[i / LANES].set(i % LANES, &triangles[*id as usize]);
                     }
                 }
-                (block, ids)
-            })
-            .unzip();
+            },
+        );
         self.nodes = wide.nodes;
         self.blocks = blocks;
-        self.ids = ids.into_iter().flatten().collect();
+        self.ids = ids;
         self.max_depth = self.depth();
         self.stack_need = traverse::stack_need(self.max_depth);
         let max_exponent = self.nodes.par_iter().map(|n| n.e[0].max(n.e[1]).max(n.e[2])).max().unwrap_or(0);
