@@ -1,5 +1,6 @@
 """The render releases the GIL, and Ctrl-C (KeyboardInterrupt) stops it."""
 import _thread
+import signal
 import threading
 import time
 
@@ -35,7 +36,17 @@ def test_python_threads_run_while_rendering(showcase):
     assert during >= 20, (during, seconds)
 
 
-def test_keyboard_interrupt_stops_a_large_render(showcase):
+@pytest.fixture
+def python_handles_sigint():
+    """Python's own SIGINT handler, for the test's Ctrl-C: a process
+    started in the background by a non-interactive shell inherits SIGINT
+    ignored, and then `_thread.interrupt_main` does nothing."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_keyboard_interrupt_stops_a_large_render(showcase, python_handles_sigint):
     started = threading.Event()
     interrupted_at = []
 
