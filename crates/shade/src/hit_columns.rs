@@ -1,19 +1,19 @@
-//! A chunk's hits in columns (structure of arrays), for the packet row
+//! A chunk's hits in columns (structure of arrays), for the row
 //! renderer: Shading steps 1–5 (the hit frame, then per light its
 //! direction, attenuation, shadow ray and the dot products of the Phong
 //! terms) run four hits at a time in SIMD lanes (`lanes.rs`), with the
 //! operations of the one-hit functions in `render.rs` and `lighting.rs` in
-//! the same order, so the bits are the same (the render tests compare the
-//! two row renderers bit for bit). What cannot run in lanes (the material
-//! and its `powf`, the spot cone, the origin offset's bit steps) stays per
-//! hit.
+//! the same order, so the bits are the same (the `packet_path` tests
+//! compare the row paths bit for bit). What cannot run in lanes (the
+//! material and its `powf`, the spot cone, the origin offset's bit steps,
+//! an instance's matrices) stays per hit.
 use glam::Vec3;
 use strahl_accel::{Hit, Ray, offset_ray_origin_unit};
-use strahl_scene::{LightKind, Lightsource, Phong, Triangles};
+use strahl_scene::{LightKind, Lightsource, Phong, Scene};
 
 use crate::lanes::{F4, M4, V3, WIDTH};
 use crate::lighting::LightSample;
-use crate::render::{Surface, barycentric};
+use crate::render::{Surface, WorldPoint, barycentric, facing, triangles_of, world_point};
 
 /// A column of vectors: x, y and z apart, padded to whole lane groups.
 #[derive(Default)]
@@ -89,6 +89,8 @@ fn gather(v: &[Vec3]) -> V3 {
 pub(crate) struct HitColumns {
     len: usize,
     hits: Vec<Hit>,
+    /// Per hit, the instance hit (`None`: a world-space triangle).
+    instances: Vec<Option<u32>>,
     directions: Vec<Vec3>,
     /// Steps 1–2: the world point, unit geometric normal, shading normal
     /// toward the eye and unit direction toward the eye.
@@ -102,7 +104,7 @@ impl HitColumns {
     /// Bytes held with up to `n` hits.
     pub(crate) fn bytes(n: usize) -> usize {
         let n = n.next_multiple_of(WIDTH);
-        n * (size_of::<Hit>() + size_of::<Vec3>()) + 4 * Column3::bytes(n)
+        n * (size_of::<Hit>() + size_of::<Option<u32>>() + size_of::<Vec3>()) + 4 * Column3::bytes(n)
     }
 
     /// The `i`-th hit's triangle and barycentrics.
@@ -111,12 +113,18 @@ impl HitColumns {
         (hit.triangle, barycentric(hit.u, hit.v))
     }
 
+    /// The instance the `i`-th hit is on (`None`: a world-space triangle).
+    #[inline(always)]
+    pub fn instance(&self, i: usize) -> Option<u32> {
+        self.instances[i]
+    }
+
     /// Hit `i` as one record, with its Phong coefficients `phong` (for the
     /// passes, which take a whole surface).
     pub fn surface(&self, i: usize, phong: Phong) -> Surface {
         let (triangle, w) = self.triangle(i);
         Surface {
-            instance: None,
+            instance: self.instance(i),
             triangle,
             w,
             p: self.p.get(i),
@@ -127,36 +135,58 @@ impl HitColumns {
         }
     }
 
-    /// Takes the hits of `rays` (world-space triangles of `tris`), in ray
-    /// order, and computes their frames.
-    pub fn fill(&mut self, tris: &Triangles, rays: &[Ray], hits: &[Option<Hit>]) {
+    /// Takes the hits of `rays`, in ray order, and computes their frames.
+    /// `instances` gives each ray's instance (empty: none has one).
+    pub fn fill(&mut self, scene: &Scene, rays: &[Ray], hits: &[Option<Hit>], instances: &[Option<u32>]) {
         self.hits.clear();
+        self.instances.clear();
         self.directions.clear();
-        for (ray, hit) in rays.iter().zip(hits) {
+        for (k, (ray, hit)) in rays.iter().zip(hits).enumerate() {
             if let Some(hit) = hit {
                 self.hits.push(*hit);
+                self.instances.push(instances.get(k).copied().flatten());
                 self.directions.push(ray.direction);
             }
         }
         self.len = self.hits.len();
         let padded = self.len.next_multiple_of(WIDTH);
-        if let (Some(&hit), Some(&direction)) = (self.hits.last(), self.directions.last()) {
+        if let (Some(&hit), Some(&instance), Some(&direction)) =
+            (self.hits.last(), self.instances.last(), self.directions.last())
+        {
             self.hits.resize(padded, hit);
+            self.instances.resize(padded, instance);
             self.directions.resize(padded, direction);
         }
-        self.frames(tris, padded);
+        self.frames(scene, padded, !instances.is_empty());
     }
 
     /// Steps 1–2 for every hit, as `Renderer::surface` computes them
-    /// (`WorldPoint::interpolate`, then `facing`).
-    fn frames(&mut self, tris: &Triangles, padded: usize) {
+    /// (`world_point`, then `facing`): four world-space hits at a time in
+    /// lanes; a group with an instanced hit one hit at a time.
+    fn frames(&mut self, scene: &Scene, padded: usize, instanced: bool) {
         for c in [&mut self.p, &mut self.geometric, &mut self.n, &mut self.a] {
             c.set_len(padded);
         }
+        let tris = scene.triangles();
         for (g, (hits, directions)) in
             self.hits.chunks_exact(WIDTH).zip(self.directions.chunks_exact(WIDTH)).enumerate()
         {
             let i = g * WIDTH;
+            if instanced && self.instances[i..i + WIDTH].iter().any(Option::is_some) {
+                for k in i..i + WIDTH {
+                    let (tris, instance) = triangles_of(scene, self.instances[k]);
+                    let hit = &self.hits[k];
+                    let w = barycentric(hit.u, hit.v);
+                    let WorldPoint { p, geometric, interpolated } =
+                        world_point(tris, instance, hit.triangle as usize, w);
+                    let (n, a) = facing(interpolated, geometric, self.directions[k]);
+                    self.p.store_lane(k, p);
+                    self.geometric.store_lane(k, geometric);
+                    self.n.store_lane(k, n);
+                    self.a.store_lane(k, a);
+                }
+                continue;
+            }
             let (h0, h1, h2, h3) = (&hits[0], &hits[1], &hits[2], &hits[3]);
             let u = F4::new(h0.u, h1.u, h2.u, h3.u);
             let v = F4::new(h0.v, h1.v, h2.v, h3.v);

@@ -147,8 +147,16 @@ mod tests {
         v
     }
 
+    /// The same bits, except that any NaN equals any NaN: Rust leaves a
+    /// NaN result's payload unspecified, and LLVM may swap the operands of
+    /// `a + b` (whose NaN x86 keeps), so the payload changes with the
+    /// optimization level (release builds gave another one here).
+    fn same_f32(a: f32, b: f32) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
     fn same(a: Vec3, b: Vec3) -> bool {
-        a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)
+        a.to_array().into_iter().zip(b.to_array()).all(|(a, b)| same_f32(a, b))
     }
 
     #[test]
@@ -167,12 +175,12 @@ mod tests {
                 let ctx = format!("group {k} lane {i}: {x} {y}");
                 assert!(same(la.normalize_or_zero().lane(i), x.normalize_or_zero()), "{ctx}");
                 assert!(same(la.normalize().lane(i), x * (1.0 / x.length())), "{ctx}");
-                assert_eq!(la.dot(lb)[i].to_bits(), x.dot(y).to_bits(), "{ctx}");
+                assert!(same_f32(la.dot(lb)[i], x.dot(y)), "{ctx}");
                 assert!(same(la.cross(lb).lane(i), x.cross(y)), "{ctx}");
                 assert!(same(la.scale(lb.x).lane(i), x * y.x), "{ctx}");
                 assert!(same(la.div(lb.y).lane(i), x / y.y), "{ctx}");
                 assert_eq!(la.is_zero().test(i), x == Vec3::ZERO, "{ctx}");
-                assert_eq!(sqrt(la.x)[i].to_bits(), x.x.sqrt().to_bits(), "{ctx}");
+                assert!(same_f32(sqrt(la.x)[i], x.x.sqrt()), "{ctx}");
             }
         }
     }

@@ -2,29 +2,40 @@
 //! the row renderer that serves it, decided once. Callers render a
 //! [`Prepared`] scene and never see the BVH.
 use strahl_accel::{Placement, SceneBvh};
-use strahl_scene::{MaterialModel, Scene};
+use strahl_scene::Scene;
 
-/// Which row renderer runs. Both give the same bits.
+/// How a row is traced. All three give the same bits where they serve.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RowPath {
-    /// One ray at a time (camera rays in interleaved pairs): any scene.
-    Single,
-    /// Camera and shadow rays in packets of 8 (`packet_row.rs`).
-    Packets,
+    /// The row renderer (`row.rs`): chunks of camera rays traced as
+    /// bundles (coherent packets of 8 on single-level geometry; one ray
+    /// at a time through both levels where there are instances), their
+    /// hits shaded in columns, each light's shadow rays traced as bundles
+    /// too. Any scene without MASK or BLEND materials.
+    Bundles,
+    /// The row renderer with every query one ray at a time: for tests and
+    /// benchmarks that compare the bundle walks with the single-ray ones.
+    SingleRays,
+    /// Sample by sample through the alpha layers, shaded hit by hit
+    /// (`layers.rs`): scenes with MASK or BLEND materials, which need the
+    /// filtered (any-hit) queries.
+    Layers,
 }
 
 impl RowPath {
-    /// Packets for the scenes they serve: opaque, Phong-lit, single-level
-    /// geometry (no instances), which need only the plain closest-hit and
-    /// shadow queries of one BVH. A scene needing any-hit filters (MASK,
-    /// BLEND), unlit shading or instances takes `Single`.
+    /// `Layers` for scenes with MASK or BLEND materials, else `Bundles`.
     #[must_use]
     pub fn choose(scene: &Scene) -> RowPath {
-        let unlit = scene.materials().iter().any(|m| m.model == MaterialModel::Unlit);
-        if !scene.has_non_opaque() && !unlit && scene.instances().is_empty() {
-            RowPath::Packets
-        } else {
-            RowPath::Single
+        if scene.has_non_opaque() { RowPath::Layers } else { RowPath::Bundles }
+    }
+
+    /// `path` where it serves `scene`, else the one [`RowPath::choose`]
+    /// gives (`Layers` serves every scene).
+    fn allowed(path: RowPath, scene: &Scene) -> RowPath {
+        match path {
+            RowPath::Layers => RowPath::Layers,
+            _ if scene.has_non_opaque() => RowPath::Layers,
+            path => path,
         }
     }
 }
@@ -56,15 +67,12 @@ impl Prepared {
         Prepared { bvh: build_accel(&scene), scene, path }
     }
 
-    /// [`Prepared::new`] with the row renderer given, where the scene
-    /// allows it (`Packets` falls back to `Single` where packets cannot
-    /// serve): for tests and benchmarks that compare the two.
+    /// [`Prepared::new`] with the row path given, where it serves the
+    /// scene (see [`RowPath`]): for tests and benchmarks that compare them.
     #[must_use]
     pub fn with_row_path(scene: Scene, path: RowPath) -> Prepared {
         let mut prepared = Prepared::new(scene);
-        if path == RowPath::Single {
-            prepared.path = RowPath::Single;
-        }
+        prepared.path = RowPath::allowed(path, &prepared.scene);
         prepared
     }
 
@@ -87,8 +95,9 @@ impl Prepared {
             self.bvh.place_instances(&placements(new));
             Reuse::TopLevel
         };
-        let keep_single = self.path == RowPath::Single && RowPath::choose(old) == RowPath::Packets;
-        self.path = if keep_single { RowPath::Single } else { RowPath::choose(new) };
+        // A path forced by `with_row_path` stays where the new scene allows it.
+        let forced = self.path != RowPath::choose(old);
+        self.path = if forced { RowPath::allowed(self.path, new) } else { RowPath::choose(new) };
         self.scene = scene;
         reuse
     }

@@ -1,25 +1,27 @@
-//! The per-pixel loop and the shading of one hit (contract, Shading 1–9).
+//! The render call (rows in parallel) and the shading of one hit (contract,
+//! Shading 1–9).
 //!
-//! Rows are traced in chunks of at most [`CHUNK_RAYS`] camera rays (a
+//! One row renderer (`row.rs`) serves every scene without MASK or BLEND
+//! materials: a row's camera rays in chunks of at most [`CHUNK_RAYS`] (a
 //! pixel's samples in order, then the next pixel's), so a thread's
 //! scratch is bounded whatever the width and sample count
-//! ([`scratch_bytes_per_thread`]). Two row renderers share the shading
-//! steps below: the plain one here (any scene), and the packet one in
-//! `packet_row.rs` for the scenes [`RowPath::choose`] gives it. Scenes
-//! with MASK or BLEND materials trace each camera sample through its
-//! layers and each shadow ray through what it crosses (contract, Alpha).
+//! ([`scratch_bytes_per_thread`]), each chunk traced as bundles and shaded
+//! in columns. Scenes with MASK or BLEND materials take `layers.rs`: each
+//! camera sample through its layers, each shadow ray through what it
+//! crosses (contract, Alpha), each hit shaded by [`Renderer::shade`] here,
+//! whose steps the columns repeat in lanes.
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use strahl_accel::{Hit, Ray, SceneBvh, SceneHit, offset_ray_origin};
-use strahl_scene::{AlphaMode, Instance, Lightsource, Material, MaterialModel, Phong, Scene, Triangles};
+use strahl_accel::{Hit, Ray, SceneBvh, offset_ray_origin};
+use strahl_scene::{Instance, Lightsource, Material, MaterialModel, Phong, Scene, Triangles};
 
-use crate::alpha::{self, MAX_LAYERS};
 use crate::lanes::WIDTH;
+use crate::layers::LayerScratch;
 use crate::lighting::{LightSample, light_factor, phong_parts, phong_terms};
-use crate::packet_row::PacketScratch;
 use crate::passes::{HitPasses, PassLayout, split_layers};
+use crate::row::RowScratch;
 use crate::sampling::PixelSampler;
 use crate::texture_sample::TexelDecode;
 use crate::{CameraRays, Film, Prepared, RenderRequest, RenderSettings, RowPath, TextureDecode};
@@ -53,13 +55,12 @@ impl std::fmt::Display for Cancelled {
 
 impl std::error::Error for Cancelled {}
 
-/// Bytes of scratch each rendering thread holds (both row renderers'
+/// Bytes of scratch each rendering thread holds (both row paths'
 /// buffers at their bound) for a render with `pass_channels` pass
 /// channels, for the memory limit.
 #[must_use]
 pub fn scratch_bytes_per_thread(pass_channels: usize) -> u64 {
-    let single = CHUNK_RAYS * (size_of::<Ray>() + size_of::<Option<Hit>>()) + 2 * pass_channels * size_of::<f32>();
-    single as u64 + PacketScratch::bytes(pass_channels)
+    RowScratch::bytes(pass_channels) + LayerScratch::bytes(pass_channels)
 }
 
 /// Renders `request`'s rows of `prepared` through its active camera: a
@@ -98,8 +99,9 @@ pub fn render(
             let j = rows.start + k as u32;
             let mut out = RowOut { pixels: row, passes: row_passes };
             match path {
-                RowPath::Single => renderer.row(j, &mut out, &mut scratch.single, &mut shadow),
-                RowPath::Packets => renderer.row_packets(j, &mut out, &mut scratch.packets, &mut shadow),
+                RowPath::Bundles => renderer.row(j, &mut out, &mut scratch.row, &mut shadow, true),
+                RowPath::SingleRays => renderer.row(j, &mut out, &mut scratch.row, &mut shadow, false),
+                RowPath::Layers => renderer.row_layers(j, &mut out, &mut scratch.layers, &mut shadow),
             }
             shadow_rays.fetch_add(shadow, Ordering::Relaxed);
             progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1, h);
@@ -120,27 +122,12 @@ pub(crate) struct RowOut<'a> {
     pub passes: &'a mut [f32],
 }
 
-/// A thread's reusable buffers (the row renderer not in use leaves its
-/// part empty).
+/// A thread's reusable buffers (the row path not in use leaves its part
+/// empty).
 #[derive(Default)]
 struct Scratch {
-    single: RowScratch,
-    packets: PacketScratch,
-}
-
-/// A chunk's camera rays and their hits, and one pixel's pass sums.
-#[derive(Default)]
-struct RowScratch {
-    rays: Vec<Ray>,
-    /// Hits of the single-level path (no instances).
-    hits: Vec<Option<Hit>>,
-    /// Hits through both levels.
-    scene_hits: Vec<Option<SceneHit>>,
-    /// One hit's pass vector, and the running sum of a pixel's (or, with
-    /// alpha, of one sample's layers).
-    hit_passes: Vec<f32>,
-    pixel_passes: Vec<f32>,
-    sample_passes: Vec<f32>,
+    row: RowScratch,
+    layers: LayerScratch,
 }
 
 /// A hit's point and normals in world space.
@@ -197,8 +184,8 @@ pub(crate) struct Renderer<'a> {
     pub(crate) settings: &'a RenderSettings,
     /// The passes to fill (empty: the beauty only).
     pub(crate) layout: &'a PassLayout,
-    camera: CameraRays,
-    sampler: PixelSampler,
+    pub(crate) camera: CameraRays,
+    pub(crate) sampler: PixelSampler,
     base_decode: TexelDecode,
     emissive_decode: TexelDecode,
     /// Σ over all lights of their ambient intensity, plus `--ambient`.
@@ -207,7 +194,9 @@ pub(crate) struct Renderer<'a> {
     /// filtered (any-hit) path, else the plain one.
     non_opaque: bool,
     /// Whether any material is BLEND (shadow rays then walk the layers).
-    blend: bool,
+    pub(crate) blend: bool,
+    /// Whether any material is KHR_materials_unlit.
+    pub(crate) has_unlit: bool,
 }
 
 /// A hit point with what its lights need (Shading steps 1–2 done).
@@ -275,6 +264,7 @@ impl<'a> Renderer<'a> {
             ambient_intensity,
             non_opaque: scene.has_non_opaque(),
             blend: scene.has_blend(),
+            has_unlit: scene.materials().iter().any(|m| m.model == MaterialModel::Unlit),
         }
     }
 
@@ -303,121 +293,10 @@ impl<'a> Renderer<'a> {
         }
     }
 
-    /// Row `j` into `out` (one pixel per entry): linear RGB and coverage,
-    /// and the passes, averaged over each pixel's samples; adds the shadow
-    /// rays it traced to `shadow_rays`. Camera rays are traced a chunk at a
-    /// time, as a batch (the BVH interleaves them in pairs), then shaded
-    /// sample by sample in order.
-    fn row(&self, j: u32, out: &mut RowOut, scratch: &mut RowScratch, shadow_rays: &mut u64) {
-        let c = self.layout.channel_count();
-        scratch.hit_passes.resize(c, 0.0);
-        scratch.pixel_passes.clear();
-        scratch.pixel_passes.resize(c, 0.0);
-        if self.non_opaque {
-            return self.row_with_alpha(j, out, scratch, shadow_rays);
-        }
-        let spp = self.spp();
-        let total = out.pixels.len() * spp;
-        let mut pixel = PixelSum::default();
-        for start in (0..total).step_by(CHUNK_RAYS) {
-            let end = (start + CHUNK_RAYS).min(total);
-            self.camera_rays(j, start, end, &mut scratch.rays);
-            if self.bvh.has_instances() {
-                // Both levels, one ray at a time.
-                scratch.scene_hits.resize(end - start, None);
-                self.bvh.closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.scene_hits);
-            } else {
-                // The single-level fast path: the world BVH's interleaved batch.
-                scratch.hits.resize(end - start, None);
-                self.bvh.world().closest_hits(&scratch.rays, f32::INFINITY, &mut scratch.hits);
-            }
-            for (k, ray) in (start..end).zip(&scratch.rays) {
-                let hit = if self.bvh.has_instances() {
-                    scratch.scene_hits[k - start].map(|h| (h.instance, h.hit))
-                } else {
-                    scratch.hits[k - start].map(|h| (None, h))
-                };
-                match hit {
-                    Some((instance, hit)) => {
-                        let passes = (c > 0).then_some(&mut scratch.hit_passes[..]);
-                        pixel.add(self.shade(ray, ray.origin, instance, &hit, shadow_rays, passes), true);
-                        add_scaled(&mut scratch.pixel_passes, 1.0, &scratch.hit_passes);
-                    }
-                    None => pixel.add(self.settings.background, false),
-                }
-                if k % spp == spp - 1 {
-                    let i = k / spp;
-                    out.pixels[i] = pixel.average(spp);
-                    pixel = PixelSum::default();
-                    average_into(&mut out.passes[i * c..(i + 1) * c], &mut scratch.pixel_passes, spp);
-                }
-            }
-        }
-    }
-
-    /// [`Renderer::row`] for scenes with MASK or BLEND materials: each
-    /// sample traced on its own through its layers.
-    fn row_with_alpha(&self, j: u32, out: &mut RowOut, scratch: &mut RowScratch, shadow_rays: &mut u64) {
-        let spp = self.spp();
-        let c = self.layout.channel_count();
-        for (i, px) in out.pixels.iter_mut().enumerate() {
-            let (mut sum, mut coverage) = (Vec3::ZERO, 0.0f32);
-            for s in 0..spp as u32 {
-                let (u, v) = self.sampler.offset(i as u32, j, s);
-                let (color, a) = self.trace_layers(&self.camera.ray(i as u32, j, u, v), shadow_rays, scratch);
-                sum += color;
-                coverage += a;
-                add_scaled(&mut scratch.pixel_passes, 1.0, &scratch.sample_passes);
-            }
-            let color = sum / spp as f32;
-            *px = [color.x, color.y, color.z, coverage / spp as f32];
-            average_into(&mut out.passes[i * c..(i + 1) * c], &mut scratch.pixel_passes, spp);
-        }
-    }
-
-    /// A camera ray through MASK holes and BLEND layers (contract, Alpha):
-    /// the composited color and the sample's alpha (1 where it ends on an
-    /// OPAQUE or kept MASK hit, else 1 − Π(1 − α_k)). Each next layer is
-    /// found from a new origin just past the last one's plane, so a layer
-    /// is never composited twice (not even where two of its triangles
-    /// share the edge the ray meets).
-    /// The sample's passes are left in `scratch.sample_passes`, each
-    /// layer's weighted as its color is.
-    fn trace_layers(&self, ray: &Ray, shadow_rays: &mut u64, scratch: &mut RowScratch) -> (Vec3, f32) {
-        let scene = self.scene;
-        let passes = self.layout.channel_count() > 0;
-        scratch.sample_passes.clear();
-        scratch.sample_passes.resize(self.layout.channel_count(), 0.0);
-        let (mut color, mut transmit) = (Vec3::ZERO, 1.0f32);
-        let mut segment = *ray;
-        for layer in 0..MAX_LAYERS {
-            let Some(SceneHit { instance, hit }) =
-                self.bvh.closest_hit_filtered(&segment, f32::INFINITY, &mut |h| alpha::mask_accepts(scene, &h))
-            else {
-                return (color + transmit * self.settings.background, 1.0 - transmit);
-            };
-            let hit_passes = passes.then_some(&mut scratch.hit_passes[..]);
-            let shaded = self.shade(&segment, ray.origin, instance, &hit, shadow_rays, hit_passes);
-            // Instanced meshes are opaque (the loader bakes MASK/BLEND ones).
-            if instance.is_some() || !alpha::is_blend(scene, hit.triangle) || layer + 1 == MAX_LAYERS {
-                add_scaled(&mut scratch.sample_passes, transmit, &scratch.hit_passes);
-                return (color + transmit * shaded, 1.0);
-            }
-            let a = alpha::alpha_at(scene, &hit);
-            color += transmit * a * shaded;
-            add_scaled(&mut scratch.sample_passes, transmit * a, &scratch.hit_passes);
-            transmit *= 1.0 - a;
-            let (p, geometric) = hit_point(scene, &hit);
-            let away = if geometric.dot(segment.direction) >= 0.0 { geometric } else { -geometric };
-            segment.origin = offset_ray_origin(p, away);
-        }
-        unreachable!("the last layer returns")
-    }
-
     /// Steps 1–8 for one hit: its color; where `passes` is given (a
     /// vector of the layout's length), its pass values too. `eye` is the
     /// camera ray's origin (the depth pass is measured from it).
-    fn shade(
+    pub(crate) fn shade(
         &self,
         ray: &Ray,
         eye: Vec3,
@@ -498,105 +377,31 @@ impl<'a> Renderer<'a> {
     /// KHR_materials_unlit: I = b · COLOR_0 · T, with no light, shadow,
     /// ambient or emission; `None` for a lit material.
     fn unlit(&self, s: &Surface) -> Option<Vec3> {
+        self.unlit_at(s.instance, s.triangle, s.w)
+    }
+
+    /// [`Renderer::unlit`] at barycentric weights `w` of triangle
+    /// `triangle` (of instance `instance`'s mesh, or of the world's).
+    pub(crate) fn unlit_at(&self, instance: Option<u32>, triangle: u32, w: Vec3) -> Option<Vec3> {
         let scene = self.scene;
-        let (tris, _) = self.triangles_of(s.instance);
-        let t = s.triangle as usize;
-        let material = &scene.materials()[tris.material_ids[t] as usize];
+        let (tris, material) = self.material_at(instance, triangle);
         if material.model != MaterialModel::Unlit {
             return None;
         }
-        let vertex_color = tris.colors.get(t).map_or(Vec3::ONE, |c| interpolate3(c, s.w));
+        let t = triangle as usize;
+        let vertex_color = tris.colors.get(t).map_or(Vec3::ONE, |c| interpolate3(c, w));
         let mut color = material.base_color * vertex_color;
         if let Some(tex) = &material.texture {
-            let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, s.w));
+            let uv = tris.base_uvs.get(t).map_or(Vec2::ZERO, |uv| interpolate2(uv, w));
             color *= self.base_decode.sample(&scene.textures()[tex.texture as usize], tex, uv);
         }
         Some(color)
     }
 
-    /// Step 3 with alpha: the fraction of the light that reaches the
-    /// surface along `term`'s shadow ray. MASK hits below their cutoff let
-    /// it through, OPAQUE and kept MASK hits block it, and each BLEND
-    /// surface crossed multiplies it by 1 − α. With BLEND materials the
-    /// segment is walked surface by surface (each next search starts just
-    /// past the last surface's plane, so none is counted twice); without,
-    /// one any-hit query answers.
-    fn transmittance(&self, term: &LightTerm) -> f32 {
-        let scene = self.scene;
-        if !self.blend {
-            let blocked =
-                self.bvh.occluded_filtered(&term.shadow_ray, term.t_max, &mut |h| alpha::mask_blocks(scene, &h));
-            return if blocked { 0.0 } else { 1.0 };
-        }
-        // A finite light is aimed at (t = 1 is its position); a directional
-        // one keeps its direction.
-        let finite = term.t_max.is_finite();
-        let toward = term.shadow_ray.direction;
-        let target = term.shadow_ray.origin + term.shadow_ray.direction;
-        let mut ray = term.shadow_ray;
-        let mut transmit = 1.0f32;
-        for _ in 0..MAX_LAYERS {
-            let Some(SceneHit { instance, hit }) =
-                self.bvh.closest_hit_filtered(&ray, term.t_max, &mut |h| alpha::mask_accepts(scene, &h))
-            else {
-                return transmit;
-            };
-            // Instanced meshes are opaque (the loader bakes MASK/BLEND ones).
-            if instance.is_some() {
-                return 0.0;
-            }
-            let material = &scene.materials()[scene.triangles().material_ids[hit.triangle as usize] as usize];
-            if material.alpha_mode != AlphaMode::Blend {
-                return 0.0;
-            }
-            transmit *= 1.0 - alpha::alpha_at(scene, &hit);
-            if transmit <= 0.0 {
-                return 0.0;
-            }
-            let (q, ng) = hit_point(scene, &hit);
-            let side = if ng.dot(toward) >= 0.0 { ng } else { -ng };
-            ray.origin = offset_ray_origin(q, side);
-            if finite {
-                ray.direction = target - ray.origin;
-            }
-        }
-        0.0
-    }
-
-    /// The triangles a hit indexes: the world-space ones, or the instance's
-    /// mesh (object space) and the instance.
+    /// [`triangles_of`] in this scene.
     #[inline(always)]
-    fn triangles_of(&self, instance: Option<u32>) -> (&'a Triangles, Option<&'a Instance>) {
-        let scene = self.scene;
-        match instance {
-            None => (scene.triangles(), None),
-            Some(i) => {
-                let inst = &scene.instances()[i as usize];
-                (&scene.meshes()[inst.mesh() as usize], Some(inst))
-            }
-        }
-    }
-
-    /// Position and normals of a hit in world space. For an instance, the
-    /// object-space ones through its matrices: the point by
-    /// `object_to_world`; the vertex normals each by the inverse-transpose
-    /// and normalized before they are interpolated (as the baked triangles
-    /// have them, so that non-uniform scale shades the same); the geometric
-    /// normal by the inverse-transpose too, which keeps its side even for a
-    /// mirrored instance, as the baked triangles get by their flipped
-    /// winding.
-    #[inline(always)]
-    fn world_point(tris: &Triangles, instance: Option<&Instance>, t: usize, w: Vec3) -> WorldPoint {
-        let mut normals = tris.normals[t];
-        if let Some(i) = instance {
-            normals = normals.map(|n| i.normal_to_world(n));
-        }
-        let mut point = WorldPoint::interpolate(&tris.positions[t], &normals, w);
-        if let Some(i) = instance {
-            point.p = i.point_to_world(point.p);
-            point.geometric = i.normal_to_world(point.geometric);
-        }
-        point
+    pub(crate) fn triangles_of(&self, instance: Option<u32>) -> (&'a Triangles, Option<&'a Instance>) {
+        triangles_of(self.scene, instance)
     }
 
     /// Steps 1–2: the hit point, its normals (the interpolated one turned
@@ -606,7 +411,7 @@ impl<'a> Renderer<'a> {
         let (tris, inst) = self.triangles_of(instance);
         let t = hit.triangle as usize;
         let w = barycentric(hit.u, hit.v);
-        let WorldPoint { p, geometric, interpolated } = Self::world_point(tris, inst, t, w);
+        let WorldPoint { p, geometric, interpolated } = world_point(tris, inst, t, w);
         let (n, a) = facing(interpolated, geometric, ray.direction);
         Surface { instance, triangle: hit.triangle, w, p, geometric, n, a, phong: self.phong_of(tris, t, w) }
     }
@@ -695,7 +500,7 @@ impl<'a> Renderer<'a> {
     /// The triangles `triangle` indexes (of instance `instance`'s mesh, or
     /// the world's) and its material.
     #[inline(always)]
-    fn material_at(&self, instance: Option<u32>, triangle: u32) -> (&'a Triangles, &'a Material) {
+    pub(crate) fn material_at(&self, instance: Option<u32>, triangle: u32) -> (&'a Triangles, &'a Material) {
         let (tris, _) = self.triangles_of(instance);
         (tris, &self.scene.materials()[tris.material_ids[triangle as usize] as usize])
     }
@@ -722,6 +527,41 @@ impl<'a> Renderer<'a> {
         }
         (texture, emissive)
     }
+}
+
+/// The triangles a hit indexes: the world-space ones, or the instance's
+/// mesh (object space) and the instance.
+#[inline(always)]
+pub(crate) fn triangles_of(scene: &Scene, instance: Option<u32>) -> (&Triangles, Option<&Instance>) {
+    match instance {
+        None => (scene.triangles(), None),
+        Some(i) => {
+            let inst = &scene.instances()[i as usize];
+            (&scene.meshes()[inst.mesh() as usize], Some(inst))
+        }
+    }
+}
+
+/// Position and normals of a hit in world space. For an instance, the
+/// object-space ones through its matrices: the point by
+/// `object_to_world`; the vertex normals each by the inverse-transpose
+/// and normalized before they are interpolated (as the baked triangles
+/// have them, so that non-uniform scale shades the same); the geometric
+/// normal by the inverse-transpose too, which keeps its side even for a
+/// mirrored instance, as the baked triangles get by their flipped
+/// winding.
+#[inline(always)]
+pub(crate) fn world_point(tris: &Triangles, instance: Option<&Instance>, t: usize, w: Vec3) -> WorldPoint {
+    let mut normals = tris.normals[t];
+    if let Some(i) = instance {
+        normals = normals.map(|n| i.normal_to_world(n));
+    }
+    let mut point = WorldPoint::interpolate(&tris.positions[t], &normals, w);
+    if let Some(i) = instance {
+        point.p = i.point_to_world(point.p);
+        point.geometric = i.normal_to_world(point.geometric);
+    }
+    point
 }
 
 /// Whether a material has a base color or emissive texture to sample.
@@ -774,7 +614,7 @@ pub(crate) fn shadow_ray(p: Vec3, geometric: Vec3, sample: &LightSample) -> (Ray
 }
 
 /// The hit point and the unit geometric normal of a world-space triangle.
-fn hit_point(scene: &Scene, hit: &Hit) -> (Vec3, Vec3) {
+pub(crate) fn hit_point(scene: &Scene, hit: &Hit) -> (Vec3, Vec3) {
     let [v0, v1, v2] = scene.positions()[hit.triangle as usize];
     let p = v0 * (1.0 - hit.u - hit.v) + v1 * hit.u + v2 * hit.v;
     (p, (v1 - v0).cross(v2 - v0).normalize_or_zero())

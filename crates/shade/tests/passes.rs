@@ -177,11 +177,11 @@ fn check_identities(name: &str, scene: &Scene, path: RowPath) {
 fn identities_hold_on_the_refcases_and_the_showcase() {
     for case in ["diffuse_triangle", "specular_shininess", "spheres_flat_smooth", "texture_nearest"] {
         let scene = load_path(&strahl_compare::refcases_dir().join(format!("{case}/scene.gltf")));
-        check_identities(case, &scene, RowPath::Packets);
+        check_identities(case, &scene, RowPath::Bundles);
     }
     let showcase = load("scenes/showcase.gltf");
-    check_identities("showcase packets", &showcase, RowPath::Packets);
-    check_identities("showcase single", &showcase, RowPath::Single);
+    check_identities("showcase bundles", &showcase, RowPath::Bundles);
+    check_identities("showcase layers", &showcase, RowPath::Layers);
 }
 
 #[test]

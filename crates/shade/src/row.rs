@@ -1,0 +1,231 @@
+//! The row renderer: a row's camera rays in chunks (a pixel's samples,
+//! then its neighbours'), each chunk traced as bundles, its hits shaded
+//! together in columns light by light, each light's shadow rays (which
+//! share an end point or a direction) traced as bundles too.
+//!
+//! The bundle walks serve single-level geometry (packets of 8 coherent
+//! rays); with instances, the queries go one ray at a time through both
+//! levels, and the shading is the same. Each ray gets its single-ray
+//! answer and each hit's color sums the terms of [`Renderer::shade`] in
+//! its order (ambient, then the lights in scene order, then texture and
+//! emission), so the pixels are the bits of the hit-by-hit path
+//! (`layers.rs`): the `packet_path` tests compare all three row paths.
+use glam::Vec3;
+use strahl_accel::{Hit, Ray, SceneHit};
+use strahl_scene::Phong;
+
+use crate::hit_columns::{HitColumns, LightColumns};
+use crate::lighting::{has_shape, phong_terms_given, shape_factor};
+use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, add_scaled, average_into, modulate};
+
+/// A thread's buffers for one chunk, reused from chunk to chunk; none grows
+/// past [`CHUNK_RAYS`] entries (times the pass channels, for the passes).
+#[derive(Default)]
+pub(crate) struct RowScratch {
+    rays: Vec<Ray>,
+    /// The camera rays' hits; with instances, first through both levels.
+    hits: Vec<Option<Hit>>,
+    scene_hits: Vec<Option<SceneHit>>,
+    /// Per ray, the instance it hit (empty without instances).
+    instances: Vec<Option<u32>>,
+    /// The hits in columns, and one light's columns for them.
+    columns: HitColumns,
+    light: LightColumns,
+    /// Per hit, in ray order: its Phong coefficients, whether it is lit
+    /// (not KHR_materials_unlit) and its color so far (the frame is in
+    /// `columns`; no per-hit record is assembled).
+    phong: Vec<Phong>,
+    lit: Vec<bool>,
+    colors: Vec<Vec3>,
+    /// One light's shadow rays: ray, limit, contribution, surface index;
+    /// with passes, also the direction to the light and f_att.
+    shadow: Vec<Ray>,
+    t_max: Vec<f32>,
+    blocked: Vec<bool>,
+    terms: Vec<(Vec3, u32)>,
+    pass_terms: Vec<(Vec3, f32)>,
+    /// Per hit, its pass vector; and one pixel's running sum.
+    passes: Vec<f32>,
+    pixel_passes: Vec<f32>,
+}
+
+impl RowScratch {
+    /// Bytes held at the bound, with `pass_channels` pass channels.
+    pub(crate) fn bytes(pass_channels: usize) -> u64 {
+        (CHUNK_RAYS
+            * (size_of::<Ray>()
+                + size_of::<Option<Hit>>()
+                + size_of::<Option<SceneHit>>()
+                + size_of::<Option<u32>>()
+                + size_of::<Phong>()
+                + size_of::<bool>()
+                + size_of::<Vec3>()
+                + size_of::<Ray>()
+                + size_of::<f32>()
+                + size_of::<bool>()
+                + size_of::<(Vec3, u32)>()
+                + size_of::<(Vec3, f32)>()
+                + pass_channels * size_of::<f32>())
+            + HitColumns::bytes(CHUNK_RAYS)
+            + LightColumns::bytes(CHUNK_RAYS)
+            + pass_channels * size_of::<f32>()) as u64
+    }
+}
+
+impl Renderer<'_> {
+    /// Row `j` into `out` (one pixel per entry): linear RGB and coverage,
+    /// and the passes, averaged over each pixel's samples; adds the shadow
+    /// rays it traced to `shadow_rays`. `bundles` false traces every ray on
+    /// its own (the same answers).
+    pub(crate) fn row(&self, j: u32, out: &mut RowOut, sc: &mut RowScratch, shadow_rays: &mut u64, bundles: bool) {
+        let spp = self.spp();
+        let c = self.layout.channel_count();
+        sc.pixel_passes.clear();
+        sc.pixel_passes.resize(c, 0.0);
+        let total = out.pixels.len() * spp;
+        let mut pixel = PixelSum::default();
+        for start in (0..total).step_by(CHUNK_RAYS) {
+            let end = (start + CHUNK_RAYS).min(total);
+            self.camera_rays(j, start, end, &mut sc.rays);
+            self.trace_camera_rays(sc, bundles);
+            sc.columns.fill(self.scene, &sc.rays, &sc.hits, &sc.instances);
+            self.begin_hits(sc);
+            for index in 0..self.scene.lights().len() {
+                self.add_light(sc, index, shadow_rays, bundles);
+            }
+
+            let mut next = 0;
+            for (k, hit) in (start..end).zip(&sc.hits) {
+                if hit.is_some() {
+                    let ((triangle, w), instance) = (sc.columns.triangle(next), sc.columns.instance(next));
+                    let color = sc.colors[next];
+                    if c == 0 {
+                        let color =
+                            if sc.lit[next] { self.finished_color(instance, triangle, w, color) } else { color };
+                        pixel.add(color, true);
+                    } else {
+                        let values = &mut sc.passes[next * c..(next + 1) * c];
+                        if sc.lit[next] {
+                            let (texture, emission) = self.texture_and_emission_at(instance, triangle, w);
+                            pixel.add(modulate(color, texture, emission), true);
+                            self.hit_passes(values).finish(texture, emission);
+                        } else {
+                            pixel.add(color, true);
+                            self.hit_passes(values).finish(None, color);
+                        }
+                        add_scaled(&mut sc.pixel_passes, 1.0, values);
+                    }
+                    next += 1;
+                } else {
+                    pixel.add(self.settings.background, false);
+                }
+                if k % spp == spp - 1 {
+                    let i = k / spp;
+                    out.pixels[i] = pixel.average(spp);
+                    pixel = PixelSum::default();
+                    average_into(&mut out.passes[i * c..(i + 1) * c], &mut sc.pixel_passes, spp);
+                }
+            }
+        }
+    }
+
+    /// The chunk's camera rays' closest hits into `sc.hits` (and, with
+    /// instances, the instance of each into `sc.instances`).
+    fn trace_camera_rays(&self, sc: &mut RowScratch, bundles: bool) {
+        let n = sc.rays.len();
+        sc.hits.resize(n, None);
+        sc.instances.clear();
+        if self.bvh.has_instances() {
+            sc.scene_hits.resize(n, None);
+            self.bvh.closest_hits(&sc.rays, f32::INFINITY, &mut sc.scene_hits);
+            for (hit, found) in sc.hits.iter_mut().zip(&sc.scene_hits) {
+                *hit = found.map(|f| f.hit);
+            }
+            sc.instances.extend(sc.scene_hits.iter().map(|f| f.and_then(|f| f.instance)));
+        } else if bundles {
+            self.bvh.world().closest_hits_coherent(&sc.rays, f32::INFINITY, &mut sc.hits);
+        } else {
+            self.bvh.world().closest_hits(&sc.rays, f32::INFINITY, &mut sc.hits);
+        }
+    }
+
+    /// Per hit: its Phong coefficients and its color so far (the ambient
+    /// term; an unlit material's whole color), and its passes begun.
+    fn begin_hits(&self, sc: &mut RowScratch) {
+        let c = self.layout.channel_count();
+        sc.phong.clear();
+        sc.lit.clear();
+        sc.colors.clear();
+        sc.passes.clear();
+        for (i, ray) in sc.rays.iter().zip(&sc.hits).filter(|(_, hit)| hit.is_some()).map(|(r, _)| r).enumerate() {
+            let ((triangle, w), instance) = (sc.columns.triangle(i), sc.columns.instance(i));
+            let (tris, _) = self.triangles_of(instance);
+            let phong = self.phong_of(tris, triangle as usize, w);
+            let unlit = if self.has_unlit { self.unlit_at(instance, triangle, w) } else { None };
+            let color = unlit.unwrap_or_else(|| self.ambient_of(&phong));
+            if c > 0 {
+                let at = sc.passes.len();
+                sc.passes.resize(at + c, 0.0);
+                let s = sc.columns.surface(i, phong);
+                let mut passes = self.begin_passes(&s, ray.origin, &mut sc.passes[at..]);
+                if unlit.is_none() {
+                    passes.ambient(color);
+                }
+            }
+            sc.colors.push(color);
+            sc.lit.push(unlit.is_none());
+            sc.phong.push(phong);
+        }
+    }
+
+    /// Light `index`'s terms added to the lit hits its shadow rays find
+    /// clear (and to their passes).
+    fn add_light(&self, sc: &mut RowScratch, index: usize, shadow_rays: &mut u64, bundles: bool) {
+        let c = self.layout.channel_count();
+        let light = &self.scene.lights()[index];
+        sc.shadow.clear();
+        sc.t_max.clear();
+        sc.terms.clear();
+        sc.pass_terms.clear();
+        sc.columns.light(light, &mut sc.light);
+        let shaped = has_shape(light);
+        let lc = &sc.light;
+        for (i, (phong, &lit)) in sc.phong.iter().zip(&sc.lit).enumerate() {
+            if !lc.candidate[i] || !lit {
+                continue;
+            }
+            let (sample, shadow_ray) = lc.sample(i);
+            let f = if shaped { shape_factor(light, &sample, lc.f_att[i]) } else { lc.f_att[i] };
+            if f == 0.0 {
+                continue;
+            }
+            sc.shadow.push(shadow_ray);
+            sc.t_max.push(lc.t_max[i]);
+            sc.terms.push((f * phong_terms_given(lc.n_dot_l[i], lc.r_dot_a[i], light, phong), i as u32));
+            if c > 0 {
+                sc.pass_terms.push((sample.l, f));
+            }
+        }
+        *shadow_rays += sc.shadow.len() as u64;
+        sc.blocked.resize(sc.shadow.len(), false);
+        if bundles && !self.bvh.has_instances() {
+            self.bvh.world().occluded_coherent(&sc.shadow, &sc.t_max, &mut sc.blocked);
+        } else {
+            for ((ray, &t_max), blocked) in sc.shadow.iter().zip(&sc.t_max).zip(&mut sc.blocked) {
+                *blocked = self.bvh.occluded(ray, t_max);
+            }
+        }
+        for (k, (&(color, i), &blocked)) in sc.terms.iter().zip(&sc.blocked).enumerate() {
+            let i = i as usize;
+            if !blocked {
+                sc.colors[i] += color;
+            }
+            if c > 0 {
+                let s = sc.columns.surface(i, sc.phong[i]);
+                let mut passes = self.hit_passes(&mut sc.passes[i * c..(i + 1) * c]);
+                let transmit = if blocked { 0.0 } else { 1.0 };
+                self.light_passes(&mut passes, index, &s, light, sc.pass_terms[k], transmit);
+            }
+        }
+    }
+}
