@@ -89,7 +89,8 @@ fn gather(v: &[Vec3]) -> V3 {
 pub(crate) struct HitColumns {
     len: usize,
     hits: Vec<Hit>,
-    /// Per hit, the instance hit (`None`: a world-space triangle).
+    /// Per hit, the instance hit (`None`: a world-space triangle); empty
+    /// where no ray of the chunk could hit an instance.
     instances: Vec<Option<u32>>,
     directions: Vec<Vec3>,
     /// Steps 1–2: the world point, unit geometric normal, shading normal
@@ -108,6 +109,7 @@ impl HitColumns {
     }
 
     /// The `i`-th hit's triangle and barycentrics.
+    #[inline(always)]
     pub fn triangle(&self, i: usize) -> (u32, Vec3) {
         let hit = &self.hits[i];
         (hit.triangle, barycentric(hit.u, hit.v))
@@ -116,7 +118,7 @@ impl HitColumns {
     /// The instance the `i`-th hit is on (`None`: a world-space triangle).
     #[inline(always)]
     pub fn instance(&self, i: usize) -> Option<u32> {
-        self.instances[i]
+        self.instances.get(i).copied().flatten()
     }
 
     /// Hit `i` as one record, with its Phong coefficients `phong` (for the
@@ -141,29 +143,32 @@ impl HitColumns {
         self.hits.clear();
         self.instances.clear();
         self.directions.clear();
-        for (k, (ray, hit)) in rays.iter().zip(hits).enumerate() {
+        for (ray, hit) in rays.iter().zip(hits) {
             if let Some(hit) = hit {
                 self.hits.push(*hit);
-                self.instances.push(instances.get(k).copied().flatten());
                 self.directions.push(ray.direction);
             }
         }
+        if !instances.is_empty() {
+            self.instances.extend(instances.iter().zip(hits).filter(|(_, h)| h.is_some()).map(|(&i, _)| i));
+        }
         self.len = self.hits.len();
         let padded = self.len.next_multiple_of(WIDTH);
-        if let (Some(&hit), Some(&instance), Some(&direction)) =
-            (self.hits.last(), self.instances.last(), self.directions.last())
-        {
+        if let (Some(&hit), Some(&direction)) = (self.hits.last(), self.directions.last()) {
             self.hits.resize(padded, hit);
-            self.instances.resize(padded, instance);
             self.directions.resize(padded, direction);
+            if let Some(&instance) = self.instances.last() {
+                self.instances.resize(padded, instance);
+            }
         }
-        self.frames(scene, padded, !instances.is_empty());
+        self.frames(scene, padded);
     }
 
     /// Steps 1–2 for every hit, as `Renderer::surface` computes them
     /// (`world_point`, then `facing`): four world-space hits at a time in
     /// lanes; a group with an instanced hit one hit at a time.
-    fn frames(&mut self, scene: &Scene, padded: usize, instanced: bool) {
+    fn frames(&mut self, scene: &Scene, padded: usize) {
+        let instanced = !self.instances.is_empty();
         for c in [&mut self.p, &mut self.geometric, &mut self.n, &mut self.a] {
             c.set_len(padded);
         }
@@ -313,7 +318,7 @@ impl LightColumns {
     }
 
     /// The `i`-th hit's light sample and shadow ray.
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, i: usize) -> (LightSample, Ray) {
         let sample = LightSample { l: self.l.get(i), distance: self.distance[i] };
         (sample, Ray { origin: self.origin.get(i), direction: self.direction.get(i) })

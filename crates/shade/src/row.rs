@@ -31,12 +31,13 @@ pub(crate) struct RowScratch {
     /// The hits in columns, and one light's columns for them.
     columns: HitColumns,
     light: LightColumns,
-    /// Per hit, in ray order: its Phong coefficients, whether it is lit
-    /// (not KHR_materials_unlit) and its color so far (the frame is in
-    /// `columns`; no per-hit record is assembled).
+    /// Per hit, in ray order: its Phong coefficients and its color so far
+    /// (the frame is in `columns`; no per-hit record is assembled); and,
+    /// where the scene has unlit materials, whether it is lit (empty:
+    /// every hit is).
     phong: Vec<Phong>,
-    lit: Vec<bool>,
     colors: Vec<Vec3>,
+    lit: Vec<bool>,
     /// One light's shadow rays: ray, limit, contribution, surface index;
     /// with passes, also the direction to the light and f_att.
     shadow: Vec<Ray>,
@@ -50,6 +51,12 @@ pub(crate) struct RowScratch {
 }
 
 impl RowScratch {
+    /// Whether hit `i` is lit (its material is not unlit).
+    #[inline(always)]
+    fn is_lit(&self, i: usize) -> bool {
+        self.lit.get(i).copied().unwrap_or(true)
+    }
+
     /// Bytes held at the bound, with `pass_channels` pass channels.
     pub(crate) fn bytes(pass_channels: usize) -> u64 {
         (CHUNK_RAYS
@@ -78,6 +85,26 @@ impl Renderer<'_> {
     /// rays it traced to `shadow_rays`. `bundles` false traces every ray on
     /// its own (the same answers).
     pub(crate) fn row(&self, j: u32, out: &mut RowOut, sc: &mut RowScratch, shadow_rays: &mut u64, bundles: bool) {
+        // The common case (no instance, no unlit material) compiled apart,
+        // without their per-hit checks.
+        if self.bvh.has_instances() || self.has_unlit {
+            self.row_of::<true>(j, out, sc, shadow_rays, bundles);
+        } else {
+            self.row_of::<false>(j, out, sc, shadow_rays, bundles);
+        }
+    }
+
+    /// [`Renderer::row`]; `GENERAL` false where the scene has no instance
+    /// and no unlit material.
+    #[inline(always)]
+    fn row_of<const GENERAL: bool>(
+        &self,
+        j: u32,
+        out: &mut RowOut,
+        sc: &mut RowScratch,
+        shadow_rays: &mut u64,
+        bundles: bool,
+    ) {
         let spp = self.spp();
         let c = self.layout.channel_count();
         sc.pixel_passes.clear();
@@ -89,23 +116,23 @@ impl Renderer<'_> {
             self.camera_rays(j, start, end, &mut sc.rays);
             self.trace_camera_rays(sc, bundles);
             sc.columns.fill(self.scene, &sc.rays, &sc.hits, &sc.instances);
-            self.begin_hits(sc);
+            self.begin_hits::<GENERAL>(sc);
             for index in 0..self.scene.lights().len() {
-                self.add_light(sc, index, shadow_rays, bundles);
+                self.add_light::<GENERAL>(sc, index, shadow_rays, bundles);
             }
 
             let mut next = 0;
             for (k, hit) in (start..end).zip(&sc.hits) {
                 if hit.is_some() {
-                    let ((triangle, w), instance) = (sc.columns.triangle(next), sc.columns.instance(next));
-                    let color = sc.colors[next];
+                    let (triangle, w) = sc.columns.triangle(next);
+                    let instance = if GENERAL { sc.columns.instance(next) } else { None };
+                    let (color, lit) = (sc.colors[next], !GENERAL || sc.is_lit(next));
                     if c == 0 {
-                        let color =
-                            if sc.lit[next] { self.finished_color(instance, triangle, w, color) } else { color };
+                        let color = if lit { self.finished_color(instance, triangle, w, color) } else { color };
                         pixel.add(color, true);
                     } else {
                         let values = &mut sc.passes[next * c..(next + 1) * c];
-                        if sc.lit[next] {
+                        if lit {
                             let (texture, emission) = self.texture_and_emission_at(instance, triangle, w);
                             pixel.add(modulate(color, texture, emission), true);
                             self.hit_passes(values).finish(texture, emission);
@@ -151,17 +178,19 @@ impl Renderer<'_> {
 
     /// Per hit: its Phong coefficients and its color so far (the ambient
     /// term; an unlit material's whole color), and its passes begun.
-    fn begin_hits(&self, sc: &mut RowScratch) {
+    #[inline(always)]
+    fn begin_hits<const GENERAL: bool>(&self, sc: &mut RowScratch) {
         let c = self.layout.channel_count();
         sc.phong.clear();
         sc.lit.clear();
         sc.colors.clear();
         sc.passes.clear();
         for (i, ray) in sc.rays.iter().zip(&sc.hits).filter(|(_, hit)| hit.is_some()).map(|(r, _)| r).enumerate() {
-            let ((triangle, w), instance) = (sc.columns.triangle(i), sc.columns.instance(i));
+            let (triangle, w) = sc.columns.triangle(i);
+            let instance = if GENERAL { sc.columns.instance(i) } else { None };
             let (tris, _) = self.triangles_of(instance);
             let phong = self.phong_of(tris, triangle as usize, w);
-            let unlit = if self.has_unlit { self.unlit_at(instance, triangle, w) } else { None };
+            let unlit = if GENERAL && self.has_unlit { self.unlit_at(instance, triangle, w) } else { None };
             let color = unlit.unwrap_or_else(|| self.ambient_of(&phong));
             if c > 0 {
                 let at = sc.passes.len();
@@ -173,14 +202,17 @@ impl Renderer<'_> {
                 }
             }
             sc.colors.push(color);
-            sc.lit.push(unlit.is_none());
             sc.phong.push(phong);
+            if GENERAL && self.has_unlit {
+                sc.lit.push(unlit.is_none());
+            }
         }
     }
 
     /// Light `index`'s terms added to the lit hits its shadow rays find
     /// clear (and to their passes).
-    fn add_light(&self, sc: &mut RowScratch, index: usize, shadow_rays: &mut u64, bundles: bool) {
+    #[inline(always)]
+    fn add_light<const GENERAL: bool>(&self, sc: &mut RowScratch, index: usize, shadow_rays: &mut u64, bundles: bool) {
         let c = self.layout.channel_count();
         let light = &self.scene.lights()[index];
         sc.shadow.clear();
@@ -190,8 +222,8 @@ impl Renderer<'_> {
         sc.columns.light(light, &mut sc.light);
         let shaped = has_shape(light);
         let lc = &sc.light;
-        for (i, (phong, &lit)) in sc.phong.iter().zip(&sc.lit).enumerate() {
-            if !lc.candidate[i] || !lit {
+        for (i, phong) in sc.phong.iter().enumerate() {
+            if !lc.candidate[i] || (GENERAL && !sc.is_lit(i)) {
                 continue;
             }
             let (sample, shadow_ray) = lc.sample(i);
@@ -208,7 +240,7 @@ impl Renderer<'_> {
         }
         *shadow_rays += sc.shadow.len() as u64;
         sc.blocked.resize(sc.shadow.len(), false);
-        if bundles && !self.bvh.has_instances() {
+        if bundles && !(GENERAL && self.bvh.has_instances()) {
             self.bvh.world().occluded_coherent(&sc.shadow, &sc.t_max, &mut sc.blocked);
         } else {
             for ((ray, &t_max), blocked) in sc.shadow.iter().zip(&sc.t_max).zip(&mut sc.blocked) {
