@@ -123,6 +123,8 @@ impl Bvh {
             corners: (Vec3::ZERO, Vec3::ZERO),
             packets_ok: false,
             kernel: Kernel::detect(),
+            #[cfg(target_arch = "x86_64")]
+            wide: crate::packet::Avx512::detect(),
             input_triangles: triangles.len(),
             triangles: valid.len(),
             references: 0,

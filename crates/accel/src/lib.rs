@@ -23,11 +23,11 @@
 //!   measured depth (deep trees use a per-thread buffer; never a silent
 //!   overflow).
 //! - Packet traversal (`packet/`): [`Bvh::closest_hits_coherent`] and
-//!   [`Bvh::occluded_coherent`] trace groups of 8 coherent rays through
-//!   the tree together (rays prepared in SIMD lanes, a whole-packet
-//!   interval test, then the rays in SIMD lanes, at the leaves one
-//!   triangle against 8 rays), with answers bit-equal to the single-ray
-//!   queries.
+//!   [`Bvh::occluded_coherent`] trace groups of coherent rays through
+//!   the tree together (16 rays where the CPU has AVX-512F, else 8: rays
+//!   prepared in SIMD lanes, a whole-packet interval test, then the rays
+//!   in SIMD lanes, at the leaves one triangle against all the rays),
+//!   with answers bit-equal to the single-ray queries.
 //! - Triangles are tested with the watertight test of Woop, Benthin and
 //!   Wald (JCGT 2013) (`watertight.rs`): a ray aimed at a shared edge or
 //!   vertex of a closed mesh always hits one of its triangles.
@@ -100,8 +100,10 @@ pub use scene_bvh::{Placement, SceneBvh, SceneHit};
 pub use tree::{Bvh, BvhStats};
 
 /// A ray `origin + t · direction` in world space; `direction` need not be
-/// unit length (`t` is measured in multiples of it).
+/// unit length (`t` is measured in multiples of it). `repr(C)`: six
+/// floats, origin first (the 16-ray packet fill gathers them).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Ray {
     pub origin: Vec3,
     pub direction: Vec3,

@@ -68,6 +68,10 @@ pub struct Bvh {
     #[cfg(test)]
     pub(crate) force_deep_stack: bool,
     pub(crate) kernel: Kernel,
+    /// The 16-ray packet kernel, where the CPU has AVX-512 (packets are 8
+    /// rays wide otherwise).
+    #[cfg(target_arch = "x86_64")]
+    pub(crate) wide: Option<crate::packet::Avx512>,
     pub(crate) input_triangles: usize,
     pub(crate) triangles: usize,
     pub(crate) references: usize,
@@ -115,6 +119,17 @@ impl Bvh {
     #[doc(hidden)]
     pub fn force_portable_kernel(&mut self) {
         self.kernel = Kernel::Portable;
+        self.force_narrow_packets();
+    }
+
+    /// Traces packets of 8 rays even where the CPU has AVX-512 (the same
+    /// answers); for tests and benchmarks.
+    #[doc(hidden)]
+    pub fn force_narrow_packets(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.wide = None;
+        }
     }
 
     /// Tests: run queries on the per-thread stack path with exactly `need`

@@ -1,7 +1,9 @@
 //! Traversal alone, on the bench scene's own camera samples: packets of a
 //! pixel's samples (`Bvh::closest_hits_coherent`, `occluded_coherent`)
 //! against the single-ray walks (`closest_hits`' interleaved pairs, and
-//! `occluded` ray by ray), on one thread, in rays per second.
+//! `occluded` ray by ray), on one thread, in rays per second. Where the
+//! CPU has AVX-512 (16-ray packets), the 8-ray AVX2 packets are timed too,
+//! alternating with them.
 //!
 //! `cargo bench --bench bundles` (release). The scene is
 //! `target/bench/dragon.glb` (`python3 bench/make_scene.py` writes it) or
@@ -58,12 +60,22 @@ fn main() {
         _ => BuildQuality::Balanced,
     };
     let bvh = Bvh::build_with(scene.positions(), quality);
+    // The same tree with 8-ray packets, where `bvh` takes 16.
+    let narrow = (bvh.packet_width() != 8).then(|| {
+        let mut b = Bvh::build_with(scene.positions(), quality);
+        b.force_narrow_packets();
+        b
+    });
+    let width = bvh.packet_width();
     let camera = CameraRays::new(scene.active_camera(), WIDTH, HEIGHT);
     let light = scene.lights().first().expect("the bench scene has a light");
-    println!("bundles: {} triangles ({quality:?} build), medians of {runs} runs, one thread", scene.positions().len());
     println!(
-        "{:>4} {:>8} | {:>12} {:>12} {:>7} | {:>12} {:>12} {:>7}",
-        "spp", "rays", "closest pkt", "closest 1", "ratio", "shadow pkt", "shadow 1", "ratio"
+        "bundles: {} triangles ({quality:?} build), packets of {width}, medians of {runs} runs, one thread",
+        scene.positions().len()
+    );
+    println!(
+        "{:>4} {:>8} | {:>12} {:>12} {:>12} {:>7} | {:>12} {:>12} {:>12} {:>7}",
+        "spp", "rays", "closest pkt", "closest 8", "closest 1", "ratio", "shadow pkt", "shadow 8", "shadow 1", "ratio"
     );
     for (spp, row_step) in [(1u32, 1u32), (16, 4)] {
         let mut rays = Vec::new();
@@ -79,12 +91,24 @@ fn main() {
                 bvh.closest_hits(r, f32::INFINITY, o);
             }
         });
-        let closest_packet = time(runs, || {
-            for (r, o) in rays.chunks(CHUNK).zip(packet.chunks_mut(CHUNK)) {
-                bvh.closest_hits_coherent(r, f32::INFINITY, o);
+        let mut closest_packet = Vec::new();
+        let mut closest_narrow = Vec::new();
+        for _ in 0..runs {
+            closest_packet.push(time(1, || {
+                for (r, o) in rays.chunks(CHUNK).zip(packet.chunks_mut(CHUNK)) {
+                    bvh.closest_hits_coherent(r, f32::INFINITY, o);
+                }
+            }));
+            assert!(single == packet, "packet hits differ from single-ray hits");
+            if let Some(b) = &narrow {
+                closest_narrow.push(time(1, || {
+                    for (r, o) in rays.chunks(CHUNK).zip(packet.chunks_mut(CHUNK)) {
+                        b.closest_hits_coherent(r, f32::INFINITY, o);
+                    }
+                }));
+                assert!(single == packet, "8-ray packet hits differ from single-ray hits");
             }
-        });
-        assert!(single == packet, "packet hits differ from single-ray hits");
+        }
 
         // Shadow rays as the renderer makes them (`render::shadow_ray`).
         let (mut shadow, mut limits) = (Vec::new(), Vec::new());
@@ -110,20 +134,33 @@ fn main() {
                 *o = bvh.occluded(r, t);
             }
         });
-        let shadow_packet = time(runs, || {
-            for ((r, t), o) in shadow.chunks(CHUNK).zip(limits.chunks(CHUNK)).zip(blocked_packet.chunks_mut(CHUNK)) {
-                bvh.occluded_coherent(r, t, o);
+        let mut shadow_packet = Vec::new();
+        let mut shadow_narrow = Vec::new();
+        for _ in 0..runs {
+            for (b, times) in [(Some(&bvh), &mut shadow_packet), (narrow.as_ref(), &mut shadow_narrow)] {
+                let Some(b) = b else { continue };
+                times.push(time(1, || {
+                    for ((r, t), o) in
+                        shadow.chunks(CHUNK).zip(limits.chunks(CHUNK)).zip(blocked_packet.chunks_mut(CHUNK))
+                    {
+                        b.occluded_coherent(r, t, o);
+                    }
+                }));
+                assert!(blocked_single == blocked_packet, "packet shadow answers differ from single-ray ones");
             }
-        });
-        assert!(blocked_single == blocked_packet, "packet shadow answers differ from single-ray ones");
+        }
+        let (closest_packet, shadow_packet) = (median(closest_packet), median(shadow_packet));
         let m = |n: usize, s: f64| n as f64 / s / 1e6;
+        let narrow_rate = |n: usize, v: Vec<f64>| if v.is_empty() { f64::NAN } else { m(n, median(v)) };
         let (n, ns) = (rays.len(), shadow.len());
         println!(
-            "{spp:>4} {n:>8} | {:>8.2} M/s {:>8.2} M/s {:>6.2}x | {:>8.2} M/s {:>8.2} M/s {:>6.2}x",
+            "{spp:>4} {n:>8} | {:>8.2} M/s {:>8.2} M/s {:>8.2} M/s {:>6.2}x | {:>8.2} M/s {:>8.2} M/s {:>8.2} M/s {:>6.2}x",
             m(n, closest_packet),
+            narrow_rate(n, closest_narrow),
             m(n, closest_single),
             closest_single / closest_packet,
             m(ns, shadow_packet),
+            narrow_rate(ns, shadow_narrow),
             m(ns, shadow_single),
             shadow_single / shadow_packet,
         );

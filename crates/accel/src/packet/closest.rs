@@ -1,11 +1,11 @@
-//! Closest hits of a packet: one walk of the tree for up to 8 rays.
+//! Closest hits of a packet: one walk of the tree for up to `W` rays.
 //!
 //! A stack entry is a node, the rays that entered it and the smallest of
 //! their entry distances. At a node: the whole-packet interval test first
 //! (most children are missed by every ray and cost nothing more), then
 //! each remaining child against every ray of the entry; each leaf
 //! triangle is tested against all the rays that reached it at once
-//! ([`PacketKernel::triangle`]: one triangle, 8 rays in SIMD lanes, each
+//! ([`PacketKernel::triangle`]: one triangle, the rays in SIMD lanes, each
 //! with its own steps), in slot order; inner children are
 //! pushed nearest last. A popped entry drops the rays whose best hit is
 //! already nearer than the entry distance; one ray left continues alone
@@ -15,7 +15,7 @@
 //! only keep more than the single walk keeps, the triangle tests are the
 //! same steps per ray, and [`nearer`] does not depend on the order of the
 //! visits.
-use super::prep::{Lanes8, PacketPrep, WIDTH};
+use super::prep::{Lanes, PacketPrep};
 use super::{Entry, PacketKernel};
 use crate::layout::LANES;
 use crate::node::T_SLACK;
@@ -23,19 +23,19 @@ use crate::traverse::{Stack, TMAX_GROW, Tree, block_limit, closest_below, nearer
 use crate::watertight::LaneHit;
 
 #[inline(always)]
-pub(crate) fn closest_packet<K: PacketKernel>(
+pub(crate) fn closest_packet<const W: usize, K: PacketKernel<W>>(
     k: K,
     tree: Tree,
-    p: &PacketPrep,
+    p: &PacketPrep<W>,
     t_max: f32,
     stack: &mut Stack<Entry>,
     single: &mut Stack,
-) -> [Option<(usize, LaneHit)>; WIDTH] {
-    let mut best: [Option<(usize, LaneHit)>; WIDTH] = [None; WIDTH];
+) -> [Option<(usize, LaneHit)>; W] {
+    let mut best: [Option<(usize, LaneHit)>; W] = [None; W];
     // Per ray: the current limit (its best t, or the query's t_max) and
     // the box tests' enlarged limit.
-    let mut limit = [t_max; WIDTH];
-    let mut grown = Lanes8([t_max * TMAX_GROW; WIDTH]);
+    let mut limit = [t_max; W];
+    let mut grown = Lanes([t_max * TMAX_GROW; W]);
     if tree.nodes.is_empty() || p.valid == 0 {
         return best;
     }
@@ -63,9 +63,9 @@ pub(crate) fn closest_packet<K: PacketKernel>(
 
         // Leaves: per triangle slot the rays whose test accepted its child,
         // then each triangle against all of them at once, in slot order.
-        let mut slot_rays = [0u8; 24];
+        let mut slot_rays = [0u32; 24];
         let mut slots = 0u32;
-        for_each_bit(children & !node.imask, |c| {
+        for_each_bit(u32::from(children & !node.imask), |c| {
             if hit[c] != 0 {
                 let bits = node.child_bits(c);
                 slots |= bits;
@@ -73,7 +73,7 @@ pub(crate) fn closest_packet<K: PacketKernel>(
             }
         });
         if slots != 0 {
-            let mut lim = Lanes8(std::array::from_fn(|r| block_limit(limit[r], &best[r])));
+            let mut lim = Lanes(std::array::from_fn(|r| block_limit(limit[r], &best[r])));
             for_each_slot(slots, |s| {
                 let slot = node.slot_base as usize + s;
                 let (block, lane) = (slot / LANES, slot % LANES);
@@ -91,9 +91,9 @@ pub(crate) fn closest_packet<K: PacketKernel>(
         }
 
         // Inner children, farthest pushed first so the nearest is next.
-        let mut kids = [(0.0f32, 0u32, 0u8); 8];
+        let mut kids = [(0.0f32, 0u32, 0u32); 8];
         let mut n = 0;
-        for_each_bit(children & node.imask, |c| {
+        for_each_bit(u32::from(children & node.imask), |c| {
             if hit[c] != 0 {
                 let rank = (node.imask as u32 & ((1 << c) - 1)).count_ones();
                 kids[n] = (near[c], node.child_base + rank, hit[c]);
@@ -119,15 +119,15 @@ pub(crate) fn closest_packet<K: PacketKernel>(
 
 /// The rays of `rays` whose enlarged limit (`grown`, with the box tests'
 /// slack) reaches an entry at distance `dist`, and the largest of their
-/// limits (0 when none). Branch-free over the 8 lanes.
+/// limits (0 when none). Branch-free over the lanes.
 #[inline(always)]
-pub(crate) fn reaching(rays: u8, dist: f32, grown: &Lanes8) -> (u8, f32) {
-    let mut m = 0u8;
+pub(crate) fn reaching<const W: usize>(rays: u32, dist: f32, grown: &Lanes<W>) -> (u32, f32) {
+    let mut m = 0u32;
     let mut ub = 0.0f32;
-    for r in 0..WIDTH {
+    for r in 0..W {
         let g = grown.0[r];
         let ok = ((rays >> r) & 1 != 0) & (dist <= g * (1.0 + T_SLACK));
-        m |= u8::from(ok) << r;
+        m |= u32::from(ok) << r;
         ub = if ok { ub.max(g) } else { ub };
     }
     (m, ub)
@@ -146,7 +146,7 @@ pub(crate) fn for_each_slot(bits: u32, mut f: impl FnMut(usize)) {
 
 /// Calls `f` with the index of each set bit of `bits`, lowest first.
 #[inline(always)]
-pub(crate) fn for_each_bit(bits: u8, mut f: impl FnMut(usize)) {
+pub(crate) fn for_each_bit(bits: u32, mut f: impl FnMut(usize)) {
     let mut b = bits;
     while b != 0 {
         f(b.trailing_zeros() as usize);

@@ -1,21 +1,28 @@
-//! Packet traversal: up to 8 coherent rays (a pixel's samples, neighbouring
-//! pixels, shadow rays toward one light) walk the 8-wide tree together.
+//! Packet traversal: up to `W` coherent rays (a pixel's samples,
+//! neighbouring pixels, shadow rays toward one light) walk the 8-wide tree
+//! together. `W` is 16 where the CPU has AVX-512F (one ray per lane of a
+//! 512-bit register), else 8 (AVX2, or the portable kernel).
 //!
 //! - `prep.rs`: the packet's rays prepared once, struct of arrays (one
 //!   lane per ray; no per-ray struct unless a ray goes on alone), with
 //!   the per-axis bounds of the interval test; `prep_x86.rs` computes all
-//!   8 lanes at once with AVX2.
-//! - `closest.rs`, `occluded.rs`: the two walks, generic over the kernel.
-//! - `portable.rs`, `simd_x86.rs`: the packet box tests — a whole-packet
-//!   interval test of the 8 children, then each surviving child against
-//!   the rays in the lanes — and the leaf test: one triangle against all
-//!   the rays that reached it, 8 rays in the lanes (AVX2, when the rays
-//!   share their axis permutation; else ray by ray).
+//!   8 lanes at once with AVX2, `simd_avx512.rs` all 16 with AVX-512.
+//! - `closest.rs`, `occluded.rs`: the two walks, generic over the kernel
+//!   and the width ([`PacketKernel`]).
+//! - `portable.rs`, `simd_x86.rs`, `simd_avx512.rs`: the packet box tests
+//!   — a whole-packet interval test of the 8 children, then each
+//!   surviving child against the rays in the lanes — and the leaf test:
+//!   one triangle against all the rays that reached it, the rays in the
+//!   lanes (when they share their axis permutation; else ray by ray).
+//!
+//! On the bench scene's 16-spp camera and shadow rays, 16-ray AVX-512
+//! packets walk about a third faster than 8-ray AVX2 packets on the same
+//! CPU (`cargo bench --bench bundles` times both); see `bench/README.md`.
 //!
 //! ## Same answers as single rays
 //! Each ray's answer (closest hit `t`, triangle and barycentrics; shadow
 //! decision) is bit for bit the one [`Bvh::closest_hit`] / [`Bvh::occluded`]
-//! give, for both kernels:
+//! give, for every kernel and width:
 //! - a ray's triangle test repeats the steps of its single-ray test
 //!   (`watertight::intersect_lane`) in its lane, with the same terms of
 //!   its [`RayPrep`](crate::watertight::RayPrep) and the same limits;
@@ -36,9 +43,11 @@
 use std::cell::RefCell;
 use std::mem::MaybeUninit;
 
+use glam::Vec3;
+
 use crate::layout::TriBlock;
 use crate::node::Node;
-use crate::traverse::{self, Kernel, Portable, Stack};
+use crate::traverse::{self, Kernel, Portable, Stack, Tree};
 use crate::tree::Kernel as Choice;
 use crate::watertight::{LaneHit, RayPrep};
 use crate::{Bvh, Hit, Ray};
@@ -50,56 +59,114 @@ mod prep;
 #[cfg(target_arch = "x86_64")]
 mod prep_x86;
 #[cfg(target_arch = "x86_64")]
+mod simd_avx512;
+#[cfg(target_arch = "x86_64")]
 mod simd_x86;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use prep::{Lanes8, NoPacket, PacketPrep, WIDTH, spacing_allows_packets};
+pub(crate) use prep::{Lanes, NoPacket, PacketPrep, WIDE, WIDTH, spacing_allows_packets};
+#[cfg(target_arch = "x86_64")]
+pub(crate) use simd_avx512::Avx512;
 
 /// A packet stack entry: a node, the rays (bit r) that entered it, and
 /// the smallest of their entry distances.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Entry {
     pub node: u32,
-    pub rays: u8,
+    pub rays: u32,
     pub dist: f32,
 }
 
 /// One triangle's hits among a packet's rays: bit r of `mask` where ray r
 /// meets it with 0 < t < its limit, and per ray `t` and the barycentrics
 /// of v1 (`u`) and v2 (`v`), as `watertight::intersect_lane` gives them.
-pub(crate) struct RayHits {
-    pub mask: u8,
-    pub t: Lanes8,
-    pub u: Lanes8,
-    pub v: Lanes8,
+pub(crate) struct RayHits<const W: usize> {
+    pub mask: u32,
+    pub t: Lanes<W>,
+    pub u: Lanes<W>,
+    pub v: Lanes<W>,
 }
 
-/// The packet box and triangle tests (see the module doc).
-pub(crate) trait PacketKernel: Kernel {
+impl<const W: usize> RayHits<W> {
+    pub(crate) fn none() -> Self {
+        RayHits { mask: 0, t: Lanes::default(), u: Lanes::default(), v: Lanes::default() }
+    }
+}
+
+/// The packet fill, box and triangle tests for packets of `W` rays (see
+/// the module doc).
+pub(crate) trait PacketKernel<const W: usize>: Kernel {
+    /// Prepares `rays` (at most `W`) into `p`, bit for bit as
+    /// [`PacketPrep::fill_portable`]. On `Err`, `p` holds no packet to
+    /// trace.
+    fn fill(self, p: &mut PacketPrep<W>, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket>;
     /// Children (bit c) that some ray may meet within `t_max_ub`.
-    fn cull(self, node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8;
+    fn cull(self, node: &Node, p: &PacketPrep<W>, t_max_ub: f32) -> u8;
     /// Per child in `children`: the rays of `rays` that meet it within
     /// their own `t_max`, and the smallest entry distance among those.
-    fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]);
+    fn lanes(self, node: &Node, p: &PacketPrep<W>, children: u8, rays: u32, t_max: &Lanes<W>) -> ([u32; 8], [f32; 8]);
     /// Triangle `lane` of `block` against the rays of `rays`, ray r with
     /// the limit `t_max[r]`: each ray's answer bit for bit its own
     /// triangle test's.
-    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits;
+    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep<W>, rays: u32, t_max: &Lanes<W>) -> RayHits<W>;
+    /// [`closest::closest_packet`] compiled for this kernel's instructions.
+    fn closest_walk(
+        self,
+        tree: Tree,
+        p: &PacketPrep<W>,
+        t_max: f32,
+        stack: &mut Stack<Entry>,
+        single: &mut Stack,
+    ) -> [Option<(usize, LaneHit)>; W];
+    /// [`occluded::occluded_packet`] compiled for this kernel's
+    /// instructions.
+    fn occluded_walk(
+        self,
+        tree: Tree,
+        p: &PacketPrep<W>,
+        t_max: &[f32; W],
+        stack: &mut Stack<Entry>,
+        single: &mut Stack,
+    ) -> u32;
 }
 
-impl PacketKernel for Portable {
+impl<const W: usize> PacketKernel<W> for Portable {
     #[inline(always)]
-    fn cull(self, node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
+    fn fill(self, p: &mut PacketPrep<W>, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
+        p.fill_portable(rays, corners)
+    }
+    #[inline(always)]
+    fn cull(self, node: &Node, p: &PacketPrep<W>, t_max_ub: f32) -> u8 {
         portable::cull(node, p, t_max_ub)
     }
     #[inline(always)]
-    fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
+    fn lanes(self, node: &Node, p: &PacketPrep<W>, children: u8, rays: u32, t_max: &Lanes<W>) -> ([u32; 8], [f32; 8]) {
         portable::lanes(node, p, children, rays, t_max)
     }
     #[inline(always)]
-    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits {
+    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep<W>, rays: u32, t_max: &Lanes<W>) -> RayHits<W> {
         portable::triangle(block, lane, p, rays, t_max)
+    }
+    fn closest_walk(
+        self,
+        tree: Tree,
+        p: &PacketPrep<W>,
+        t_max: f32,
+        stack: &mut Stack<Entry>,
+        single: &mut Stack,
+    ) -> [Option<(usize, LaneHit)>; W] {
+        closest::closest_packet(self, tree, p, t_max, stack, single)
+    }
+    fn occluded_walk(
+        self,
+        tree: Tree,
+        p: &PacketPrep<W>,
+        t_max: &[f32; W],
+        stack: &mut Stack<Entry>,
+        single: &mut Stack,
+    ) -> u32 {
+        occluded::occluded_packet(self, tree, p, t_max, stack, single)
     }
 }
 
@@ -120,9 +187,9 @@ fn entries_need(stack_need: usize) -> usize {
 impl Bvh {
     /// [`Bvh::closest_hit`] of every ray in `rays` into `out` (same
     /// length): the same answers, bit for bit, faster when neighbouring
-    /// rays in the slice are coherent (groups of 8 consecutive rays are
-    /// traced as one packet; a group whose directions point into
-    /// different octants is traced ray by ray).
+    /// rays in the slice are coherent (groups of [`Bvh::packet_width`]
+    /// consecutive rays are traced as one packet; a group whose
+    /// directions point into different octants is traced ray by ray).
     ///
     /// # Panics
     ///
@@ -132,35 +199,14 @@ impl Bvh {
         if self.nodes.is_empty() || t_max.is_nan() || t_max <= 0.0 || !self.packets_ok {
             return self.closest_hits(rays, t_max, out);
         }
-        self.with_packet_stacks(|stack, single| {
-            let mut p = PacketPrep::blank();
-            for (group, found) in rays.chunks(WIDTH).zip(out.chunks_mut(WIDTH)) {
-                match p.fill(group, self.corners, self.kernel) {
-                    Ok(()) => {}
-                    Err(NoPacket::Empty) => {
-                        found.fill(None);
-                        continue;
-                    }
-                    Err(NoPacket::Incoherent) => {
-                        for (ray, f) in group.iter().zip(found.iter_mut()) {
-                            *f = self.single_closest(ray, t_max, single);
-                        }
-                        continue;
-                    }
-                };
-                let tree = self.tree();
-                let mut s = Stack::new(&mut *stack);
-                let mut single = Stack::new(&mut *single);
-                let all: [Option<(usize, LaneHit)>; WIDTH] = match self.kernel {
-                    Choice::Portable => closest::closest_packet(Portable, tree, &p, t_max, &mut s, &mut single),
-                    #[cfg(target_arch = "x86_64")]
-                    Choice::Avx2(k) => k.closest_packet(tree, &p, t_max, &mut s, &mut single),
-                };
-                for (slot, hit) in found.iter_mut().zip(all) {
-                    *slot = self.hit_of(hit);
-                }
-            }
-        });
+        match self.kernel {
+            Choice::Portable => self.closest_packets::<WIDTH, _>(Portable, rays, t_max, out),
+            #[cfg(target_arch = "x86_64")]
+            Choice::Avx2(k) => match self.wide {
+                Some(k) => self.closest_packets::<WIDE, _>(k, rays, t_max, out),
+                None => self.closest_packets::<WIDTH, _>(k, rays, t_max, out),
+            },
+        }
     }
 
     /// [`Bvh::occluded`] of every ray in `rays` with its own limit
@@ -179,10 +225,73 @@ impl Bvh {
             }
             return;
         }
+        match self.kernel {
+            Choice::Portable => self.occluded_packets::<WIDTH, _>(Portable, rays, t_max, out),
+            #[cfg(target_arch = "x86_64")]
+            Choice::Avx2(k) => match self.wide {
+                Some(k) => self.occluded_packets::<WIDE, _>(k, rays, t_max, out),
+                None => self.occluded_packets::<WIDTH, _>(k, rays, t_max, out),
+            },
+        }
+    }
+
+    /// Rays per packet of [`Bvh::closest_hits_coherent`] and
+    /// [`Bvh::occluded_coherent`]: 16 where the CPU has AVX-512, else 8.
+    #[must_use]
+    pub fn packet_width(&self) -> usize {
+        match self.kernel {
+            #[cfg(target_arch = "x86_64")]
+            Choice::Avx2(_) if self.wide.is_some() => WIDE,
+            _ => WIDTH,
+        }
+    }
+
+    /// [`Bvh::closest_hits_coherent`] in packets of `W` through `k`.
+    fn closest_packets<const W: usize, K: PacketKernel<W>>(
+        &self,
+        k: K,
+        rays: &[Ray],
+        t_max: f32,
+        out: &mut [Option<Hit>],
+    ) {
         self.with_packet_stacks(|stack, single| {
-            let mut p = PacketPrep::blank();
-            for ((group, limits), found) in rays.chunks(WIDTH).zip(t_max.chunks(WIDTH)).zip(out.chunks_mut(WIDTH)) {
-                match p.fill(group, self.corners, self.kernel) {
+            let mut p = PacketPrep::<W>::blank();
+            for (group, found) in rays.chunks(W).zip(out.chunks_mut(W)) {
+                match k.fill(&mut p, group, self.corners) {
+                    Ok(()) => {}
+                    Err(NoPacket::Empty) => {
+                        found.fill(None);
+                        continue;
+                    }
+                    Err(NoPacket::Incoherent) => {
+                        for (ray, f) in group.iter().zip(found.iter_mut()) {
+                            *f = self.single_closest(ray, t_max, single);
+                        }
+                        continue;
+                    }
+                };
+                let mut s = Stack::new(&mut *stack);
+                let mut single = Stack::new(&mut *single);
+                let all = k.closest_walk(self.tree(), &p, t_max, &mut s, &mut single);
+                for (slot, hit) in found.iter_mut().zip(all) {
+                    *slot = self.hit_of(hit);
+                }
+            }
+        });
+    }
+
+    /// [`Bvh::occluded_coherent`] in packets of `W` through `k`.
+    fn occluded_packets<const W: usize, K: PacketKernel<W>>(
+        &self,
+        k: K,
+        rays: &[Ray],
+        t_max: &[f32],
+        out: &mut [bool],
+    ) {
+        self.with_packet_stacks(|stack, single| {
+            let mut p = PacketPrep::<W>::blank();
+            for ((group, limits), found) in rays.chunks(W).zip(t_max.chunks(W)).zip(out.chunks_mut(W)) {
+                match k.fill(&mut p, group, self.corners) {
                     Ok(()) => {}
                     Err(NoPacket::Empty) => {
                         found.fill(false);
@@ -196,15 +305,10 @@ impl Bvh {
                     }
                 };
                 // Missing lanes get a limit that blocks nothing.
-                let lim: [f32; WIDTH] = std::array::from_fn(|i| limits.get(i).copied().unwrap_or(0.0));
-                let tree = self.tree();
+                let lim: [f32; W] = std::array::from_fn(|i| limits.get(i).copied().unwrap_or(0.0));
                 let mut s = Stack::new(&mut *stack);
                 let mut single = Stack::new(&mut *single);
-                let blocked = match self.kernel {
-                    Choice::Portable => occluded::occluded_packet(Portable, tree, &p, &lim, &mut s, &mut single),
-                    #[cfg(target_arch = "x86_64")]
-                    Choice::Avx2(k) => k.occluded_packet(tree, &p, &lim, &mut s, &mut single),
-                };
+                let blocked = k.occluded_walk(self.tree(), &p, &lim, &mut s, &mut single);
                 for (i, o) in found.iter_mut().enumerate() {
                     *o = blocked & (1 << i) != 0;
                 }

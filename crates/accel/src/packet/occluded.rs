@@ -1,4 +1,4 @@
-//! Shadow rays of a packet: one walk of the tree for up to 8 rays, each
+//! Shadow rays of a packet: one walk of the tree for up to `W` rays, each
 //! ray leaving the packet at its first blocker. The same box tests as
 //! [`super::closest`]; no ordering (any hit ends a ray). One ray left
 //! continues alone (the single-ray walk of that subtree).
@@ -8,7 +8,7 @@
 //! packet's rays with each ray's own steps and limit
 //! ([`PacketKernel::triangle`]).
 use super::closest::{for_each_bit, for_each_slot, reaching};
-use super::prep::{Lanes8, PacketPrep, WIDTH};
+use super::prep::{Lanes, PacketPrep};
 use super::{Entry, PacketKernel};
 use crate::layout::LANES;
 use crate::traverse::{Stack, TMAX_GROW, Tree, occluded_below};
@@ -16,15 +16,15 @@ use crate::traverse::{Stack, TMAX_GROW, Tree, occluded_below};
 /// Bit r set: ray r is blocked with 0 < t < `t_max[r]`. Rays with
 /// `t_max[r]` ≤ 0 or NaN are never blocked.
 #[inline(always)]
-pub(crate) fn occluded_packet<K: PacketKernel>(
+pub(crate) fn occluded_packet<const W: usize, K: PacketKernel<W>>(
     k: K,
     tree: Tree,
-    p: &PacketPrep,
-    t_max: &[f32; WIDTH],
+    p: &PacketPrep<W>,
+    t_max: &[f32; W],
     stack: &mut Stack<Entry>,
     single: &mut Stack,
-) -> u8 {
-    let mut live = 0u8;
+) -> u32 {
+    let mut live = 0u32;
     for_each_bit(p.valid, |r| {
         if t_max[r] > 0.0 {
             live |= 1 << r;
@@ -33,9 +33,9 @@ pub(crate) fn occluded_packet<K: PacketKernel>(
     if tree.nodes.is_empty() || live == 0 {
         return 0;
     }
-    let grown = Lanes8(t_max.map(|t| t * TMAX_GROW));
-    let limits = Lanes8(*t_max);
-    let mut blocked = 0u8;
+    let grown = Lanes(t_max.map(|t| t * TMAX_GROW));
+    let limits = Lanes(*t_max);
+    let mut blocked = 0u32;
     stack.push(Entry { node: 0, rays: live, dist: 0.0 });
     while let Some(e) = stack.pop() {
         let rays = e.rays & !blocked;
@@ -59,9 +59,9 @@ pub(crate) fn occluded_packet<K: PacketKernel>(
         let (hit, near) = k.lanes(node, p, children, rays, &grown);
         // Leaves: each triangle against all the rays whose test accepted
         // its child and that are not blocked yet.
-        let mut slot_rays = [0u8; 24];
+        let mut slot_rays = [0u32; 24];
         let mut slots = 0u32;
-        for_each_bit(children & !node.imask, |c| {
+        for_each_bit(u32::from(children & !node.imask), |c| {
             if hit[c] != 0 {
                 let bits = node.child_bits(c);
                 slots |= bits;
@@ -85,7 +85,7 @@ pub(crate) fn occluded_packet<K: PacketKernel>(
         if blocked == live {
             break;
         }
-        for_each_bit(children & node.imask, |c| {
+        for_each_bit(u32::from(children & node.imask), |c| {
             let rays = hit[c] & !blocked;
             if rays != 0 {
                 let rank = (node.imask as u32 & ((1 << c) - 1)).count_ones();

@@ -3,7 +3,7 @@
 //! answer its single-ray test gives.
 use super::RayHits;
 use super::closest::for_each_bit;
-use super::prep::{Lanes8, PacketPrep, WIDTH};
+use super::prep::{Lanes, PacketPrep};
 use crate::layout::TriBlock;
 use crate::node::{Node, T_SLACK};
 use crate::watertight::intersect_lane;
@@ -14,7 +14,7 @@ use crate::watertight::intersect_lane;
 /// bound of every exit distance, each rounding step monotone, so a child
 /// any ray's own test accepts is kept (see `super` for the argument).
 #[allow(clippy::needless_range_loop)] // a indexes several arrays alike
-pub(crate) fn cull(node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
+pub(crate) fn cull<const W: usize>(node: &Node, p: &PacketPrep<W>, t_max_ub: f32) -> u8 {
     let e = node.spacing();
     let mut sn = [0.0f32; 3];
     let mut sf = [0.0f32; 3];
@@ -51,13 +51,19 @@ pub(crate) fn cull(node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
 /// test accepts it with limit `t_max[r]`, and the smallest entry distance
 /// among them (`+∞` when none).
 #[allow(clippy::needless_range_loop)] // a and r index several arrays alike
-pub(crate) fn lanes(node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
+pub(crate) fn lanes<const W: usize>(
+    node: &Node,
+    p: &PacketPrep<W>,
+    children: u8,
+    rays: u32,
+    t_max: &Lanes<W>,
+) -> ([u32; 8], [f32; 8]) {
     let e = node.spacing();
-    let mut s = [[0.0f32; WIDTH]; 3];
-    let mut lo = [[0.0f32; WIDTH]; 3];
-    let mut hi = [[0.0f32; WIDTH]; 3];
+    let mut s = [[0.0f32; W]; 3];
+    let mut lo = [[0.0f32; W]; 3];
+    let mut hi = [[0.0f32; W]; 3];
     for a in 0..3 {
-        for r in 0..WIDTH {
+        for r in 0..W {
             let inv = p.inv[a].0[r];
             s[a][r] = e[a] * inv;
             let pd = node.p[a] * inv;
@@ -65,7 +71,7 @@ pub(crate) fn lanes(node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: 
             hi[a][r] = pd + p.hi[a].0[r];
         }
     }
-    let mut hit = [0u8; 8];
+    let mut hit = [0u32; 8];
     let mut near = [f32::INFINITY; 8];
     let mut kids = children;
     while kids != 0 {
@@ -93,11 +99,17 @@ pub(crate) fn lanes(node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: 
 }
 
 /// One triangle against the rays one by one, each through its own
-/// `RayPrep` (the AVX2 kernel's answer for rays of different
+/// `RayPrep` (the SIMD kernels' answer for rays of different
 /// permutations, too).
 #[inline(always)]
-pub(crate) fn triangle(block: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits {
-    let mut out = RayHits { mask: 0, t: Lanes8::default(), u: Lanes8::default(), v: Lanes8::default() };
+pub(crate) fn triangle<const W: usize>(
+    block: &TriBlock,
+    lane: usize,
+    p: &PacketPrep<W>,
+    rays: u32,
+    t_max: &Lanes<W>,
+) -> RayHits<W> {
+    let mut out = RayHits::none();
     for_each_bit(rays, |r| {
         if let Some(h) = intersect_lane(block, lane, &p.ray(r), t_max.0[r]) {
             out.mask |= 1 << r;

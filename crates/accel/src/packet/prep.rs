@@ -1,20 +1,37 @@
-//! A packet of up to 8 rays, prepared once: each ray's [`RayPrep`] terms
+//! A packet of up to `W` rays (8 or 16), prepared once: each ray's [`RayPrep`] terms
 //! (exactly as a single query makes them) regrouped by axis with one lane
 //! per ray (for the box and triangle tests of all rays at once), and per axis their smallest and largest values (for the
 //! whole-packet interval test).
 use glam::Vec3;
 
 use crate::Ray;
-use crate::tree::Kernel as Choice;
 use crate::watertight::{Lanes4, RayPrep};
 
-/// Rays per packet (one AVX2 register of `f32`).
+/// Rays per packet with AVX2 (one 256-bit register of `f32`) and the
+/// portable kernel.
 pub(crate) const WIDTH: usize = 8;
+/// Rays per packet with AVX-512 (one 512-bit register).
+pub(crate) const WIDE: usize = 16;
 
-/// Eight floats, 32-byte aligned: one per ray of a packet.
-#[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(32))]
-pub(crate) struct Lanes8(pub [f32; WIDTH]);
+/// `W` floats, 64-byte aligned: one per ray of a packet.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(crate) struct Lanes<const W: usize>(pub [f32; W]);
+
+/// Eight lanes (the AVX2 packet).
+pub(crate) type Lanes8 = Lanes<WIDTH>;
+
+impl<const W: usize> Default for Lanes<W> {
+    fn default() -> Self {
+        Lanes([0.0; W])
+    }
+}
+
+/// The lane mask of the first `n` rays (bit r for ray r < n ≤ 32).
+#[inline(always)]
+pub(crate) fn first_lanes(n: usize) -> u32 {
+    if n >= 32 { u32::MAX } else { (1u32 << n) - 1 }
+}
 
 /// Packet terms are only used where no box-test value can become NaN:
 /// every per-ray term below this magnitude and every node's grid spacing
@@ -23,21 +40,21 @@ pub(crate) struct Lanes8(pub [f32; WIDTH]);
 /// below hold (`Bvh::packets_ok` checks the spacing once per tree).
 pub(crate) const TERM_LIMIT: f32 = (1u64 << 60) as f32;
 
-/// A prepared packet, one ray per lane (struct of arrays: no per-ray
+/// A prepared packet of `W` lanes, one ray per lane (struct of arrays: no per-ray
 /// struct is built unless a ray goes on alone, [`PacketPrep::ray`]);
 /// lanes not in `valid` hold copies of a valid lane.
-pub(crate) struct PacketPrep {
+pub(crate) struct PacketPrep<const W: usize> {
     /// The rays' axis permutations (`RayPrep::k`) as lane masks: bit r of
     /// `kz[0]` where ray r's kz is 0, of `kz[1]` where it is 1 (else 2),
     /// of `flip` where its kx and ky are swapped ([`permutation`]).
-    pub kz: [u8; 2],
-    pub flip: u8,
+    pub kz: [u32; 2],
+    pub flip: u32,
     /// Lanes holding a ray that can hit something.
-    pub valid: u8,
+    pub valid: u32,
     /// Per world axis, one lane per ray: `RayPrep::inv`, `lo4`, `hi4`.
-    pub inv: [Lanes8; 3],
-    pub lo: [Lanes8; 3],
-    pub hi: [Lanes8; 3],
+    pub inv: [Lanes<W>; 3],
+    pub lo: [Lanes<W>; 3],
+    pub hi: [Lanes<W>; 3],
     /// Per axis over the valid lanes: min and max of `inv`, min of `lo`,
     /// max of `hi`.
     pub inv_min: [f32; 4],
@@ -53,8 +70,8 @@ pub(crate) struct PacketPrep {
     /// lane per ray; `k` is the first valid ray's axis permutation and
     /// `shared_k` whether every ray has it (else the rays are tested one by
     /// one).
-    pub org: [Lanes8; 3],
-    pub shear: [Lanes8; 3],
+    pub org: [Lanes<W>; 3],
+    pub shear: [Lanes<W>; 3],
     pub k: [u8; 3],
     pub shared_k: bool,
 }
@@ -68,24 +85,25 @@ pub(crate) enum NoPacket {
     Incoherent,
 }
 
-impl PacketPrep {
-    /// A packet with no valid lane, to be filled by [`PacketPrep::fill`].
-    pub fn blank() -> PacketPrep {
+impl<const W: usize> PacketPrep<W> {
+    /// A packet with no valid lane, to be filled by
+    /// [`PacketKernel::fill`](super::PacketKernel::fill).
+    pub fn blank() -> PacketPrep<W> {
         PacketPrep {
             kz: [0; 2],
             flip: 0,
             valid: 0,
-            inv: [Lanes8::default(); 3],
-            lo: [Lanes8::default(); 3],
-            hi: [Lanes8::default(); 3],
+            inv: [Lanes::default(); 3],
+            lo: [Lanes::default(); 3],
+            hi: [Lanes::default(); 3],
             inv_min: [0.0; 4],
             inv_max: [0.0; 4],
             lo_min: [0.0; 4],
             hi_max: [0.0; 4],
             near: [0, 2, 4],
             far: [1, 3, 5],
-            org: [Lanes8::default(); 3],
-            shear: [Lanes8::default(); 3],
+            org: [Lanes::default(); 3],
+            shear: [Lanes::default(); 3],
             k: [0, 1, 2],
             shared_k: true,
         }
@@ -95,7 +113,7 @@ impl PacketPrep {
     /// makes (for a ray that goes on alone).
     #[inline]
     pub fn ray(&self, r: usize) -> RayPrep {
-        let lane = |l: &[Lanes8; 3]| Lanes4([l[0].0[r], l[1].0[r], l[2].0[r], 0.0]);
+        let lane = |l: &[Lanes<W>; 3]| Lanes4([l[0].0[r], l[1].0[r], l[2].0[r], 0.0]);
         let inv = [self.inv[0].0[r], self.inv[1].0[r], self.inv[2].0[r]];
         RayPrep {
             org: [self.org[0].0[r], self.org[1].0[r], self.org[2].0[r]],
@@ -110,37 +128,36 @@ impl PacketPrep {
         }
     }
 
-    /// Prepares `rays` (at most [`WIDTH`]); lanes past its end, and rays
+    /// Prepares `rays` (at most `W`); lanes past its end, and rays
     /// that can hit nothing (see [`RayPrep::new`]), are masked off.
     #[cfg(test)]
-    pub fn new(rays: &[Ray], corners: (Vec3, Vec3)) -> Result<PacketPrep, NoPacket> {
+    pub fn new(rays: &[Ray], corners: (Vec3, Vec3)) -> Result<PacketPrep<W>, NoPacket> {
         let mut p = PacketPrep::blank();
         p.fill_portable(rays, corners)?;
         Ok(p)
     }
 
-    /// Prepares `rays` (at most [`WIDTH`]) into `self`, as
-    /// [`PacketPrep::new`] would make it, with `kernel`'s instructions (the
-    /// terms are the same bits either way). On `Err`, `self` holds no
-    /// packet to trace.
-    #[inline]
-    pub fn fill(&mut self, rays: &[Ray], corners: (Vec3, Vec3), kernel: Choice) -> Result<(), NoPacket> {
-        match kernel {
-            Choice::Portable => self.fill_portable(rays, corners),
-            #[cfg(target_arch = "x86_64")]
-            Choice::Avx2(k) => k.fill_packet(self, rays, corners),
-        }
+    /// The rays' axis permutations from their lane masks (see `kz`,
+    /// `flip`), all `W` lanes set (lanes without a valid ray hold the first
+    /// valid one's values, so the rays share a permutation where each mask
+    /// is all or nothing).
+    #[inline(always)]
+    pub(crate) fn set_permutations(&mut self, kz0: u32, kz1: u32, flip: u32) {
+        let uniform = |m: u32| m == 0 || m == first_lanes(W);
+        (self.kz, self.flip) = ([kz0, kz1], flip);
+        self.k = permutation(kz0 & 1 != 0, kz1 & 1 != 0, flip & 1 != 0);
+        self.shared_k = uniform(kz0) && uniform(kz1) && uniform(flip);
     }
 
-    /// [`PacketPrep::fill`] one ray at a time, through [`RayPrep::new`].
+    /// The packet fill one ray at a time, through [`RayPrep::new`].
     pub fn fill_portable(&mut self, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
-        debug_assert!(rays.len() <= WIDTH);
-        let preps: [Option<RayPrep>; WIDTH] =
+        debug_assert!(rays.len() <= W);
+        let preps: [Option<RayPrep>; W] =
             std::array::from_fn(|i| rays.get(i).and_then(|r| RayPrep::new(r.origin, r.direction, corners)));
         let Some(first) = preps.iter().flatten().next().copied() else {
             return Err(NoPacket::Empty);
         };
-        let mut valid = 0u8;
+        let mut valid = 0u32;
         let p = self;
         p.inv_min = [f32::INFINITY; 4];
         p.inv_max = [f32::NEG_INFINITY; 4];
@@ -162,9 +179,9 @@ impl PacketPrep {
             }
             let (kz0, kz1) = (r.k[2] == 0, r.k[2] == 1);
             let flip = r.k != permutation(kz0, kz1, false);
-            p.kz[0] |= u8::from(kz0) << i;
-            p.kz[1] |= u8::from(kz1) << i;
-            p.flip |= u8::from(flip) << i;
+            p.kz[0] |= u32::from(kz0) << i;
+            p.kz[1] |= u32::from(kz1) << i;
+            p.flip |= u32::from(flip) << i;
             p.shared_k &= r.k == first.k;
             for a in 0..3 {
                 p.org[a].0[i] = r.org[a];
@@ -205,6 +222,20 @@ pub(crate) fn permutation(kz0: bool, kz1: bool, flip: bool) -> [u8; 3] {
     };
     let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
     if flip { [ky, kx, kz] } else { [kx, ky, kz] }
+}
+
+/// The near and far plane indices of rays whose direction sign bits per
+/// axis are `signs` (bit r for ray r), taken from ray `first`.
+#[inline(always)]
+pub(crate) fn planes_of(signs: [u32; 3], first: u32) -> ([u8; 3], [u8; 3]) {
+    let mut near = [0u8; 3];
+    let mut far = [0u8; 3];
+    for a in 0..3 {
+        let negative = ((signs[a] >> first) & 1) as u8;
+        near[a] = 2 * a as u8 + negative;
+        far[a] = 2 * a as u8 + 1 - negative;
+    }
+    (near, far)
 }
 
 /// Whether the tree's grid spacings allow packets (see [`TERM_LIMIT`]).

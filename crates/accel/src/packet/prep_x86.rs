@@ -1,4 +1,4 @@
-//! [`PacketPrep::fill`] with AVX2: the 8 rays' `RayPrep` terms computed
+//! The packet fill ([`PacketKernel::fill`](super::PacketKernel::fill)) with AVX2: the 8 rays' `RayPrep` terms computed
 //! lane-wise, one ray per lane, straight into the packet.
 //!
 //! Each lane does the steps of `RayPrep::new` in the same order with the
@@ -9,21 +9,26 @@ use std::arch::x86_64::*;
 
 use glam::Vec3;
 
-use super::prep::{Lanes8, NoPacket, PacketPrep, TERM_LIMIT, WIDTH, permutation};
+use super::prep::{Lanes8, NoPacket, PacketPrep, TERM_LIMIT, WIDTH, first_lanes, planes_of};
 use crate::Ray;
 use crate::node::B_SLACK;
 use crate::simd_x86::Avx2;
 
 impl Avx2 {
-    /// [`PacketPrep::fill`] through AVX2.
-    pub(crate) fn fill_packet(self, p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
+    /// The packet fill through AVX2.
+    pub(crate) fn fill_packet(
+        self,
+        p: &mut PacketPrep<WIDTH>,
+        rays: &[Ray],
+        corners: (Vec3, Vec3),
+    ) -> Result<(), NoPacket> {
         // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { fill_tf(p, rays, corners) }
     }
 }
 
 #[target_feature(enable = "avx2,fma")]
-fn fill_tf(p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
+fn fill_tf(p: &mut PacketPrep<WIDTH>, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
     debug_assert!(rays.len() <= WIDTH);
     let n = rays.len().min(WIDTH);
     // Lane i holds ray i; a short group is padded with zero rays (which
@@ -55,15 +60,14 @@ fn fill_tf(p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<()
         _mm256_or_ps(_mm256_cmp_ps::<_CMP_NEQ_OQ>(dx, zero), _mm256_cmp_ps::<_CMP_NEQ_OQ>(dy, zero)),
         _mm256_cmp_ps::<_CMP_NEQ_OQ>(dz, zero),
     );
-    let present = ((1u32 << n) - 1) as u8;
-    let valid = (_mm256_movemask_ps(_mm256_and_ps(ok, nonzero)) as u32 as u8) & present;
+    let valid = (_mm256_movemask_ps(_mm256_and_ps(ok, nonzero)) as u32) & first_lanes(n);
     if valid == 0 {
         return Err(NoPacket::Empty);
     }
     // The near planes follow the direction signs: every valid ray's must
     // be the first's.
     let first = valid.trailing_zeros();
-    let signs = [dx, dy, dz].map(|v| _mm256_movemask_ps(v) as u32 as u8);
+    let signs = [dx, dy, dz].map(|v| _mm256_movemask_ps(v) as u32);
     for s in signs {
         let want = if s & (1 << first) != 0 { valid } else { 0 };
         if (s & valid) != want {
@@ -137,22 +141,11 @@ fn fill_tf(p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<()
         store(&mut p.hi[a], hi[a]);
         store(&mut p.shear[a], shear[a]);
     }
-    let kz0m = _mm256_movemask_ps(kz0) as u32 as u8;
-    let kz1m = _mm256_movemask_ps(kz1) as u32 as u8;
-    let flipm = _mm256_movemask_ps(flip) as u32 as u8;
-    let mut near = [0u8; 3];
-    let mut far = [0u8; 3];
-    for a in 0..3 {
-        let negative = (signs[a] >> first) & 1;
-        near[a] = 2 * a as u8 + negative;
-        far[a] = 2 * a as u8 + 1 - negative;
-    }
-    // Lanes without a valid ray hold the first valid one's values, so the
-    // rays share a permutation where each mask is all or nothing.
-    let uniform = |m: u8| m == 0 || m == 0xff;
-    (p.kz, p.flip) = ([kz0m, kz1m], flipm);
-    p.k = permutation(kz0m & 1 != 0, kz1m & 1 != 0, flipm & 1 != 0);
-    p.shared_k = uniform(kz0m) && uniform(kz1m) && uniform(flipm);
+    let kz0m = _mm256_movemask_ps(kz0) as u32;
+    let kz1m = _mm256_movemask_ps(kz1) as u32;
+    let flipm = _mm256_movemask_ps(flip) as u32;
+    p.set_permutations(kz0m, kz1m, flipm);
+    (p.near, p.far) = planes_of(signs, first);
     let hmin = |v: __m256| {
         let m = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
         let m = _mm_min_ps(m, _mm_movehl_ps(m, m));
@@ -172,6 +165,6 @@ fn fill_tf(p: &mut PacketPrep, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<()
     for v in [&mut p.inv_min, &mut p.inv_max, &mut p.lo_min, &mut p.hi_max] {
         v[3] = 0.0;
     }
-    (p.near, p.far, p.valid) = (near, far, valid);
+    p.valid = valid;
     Ok(())
 }

@@ -5,58 +5,73 @@
 //! in the lanes, the per-ray test the 8 rays.
 use std::arch::x86_64::*;
 
-use super::prep::{Lanes8, PacketPrep};
+use glam::Vec3;
+
+use super::prep::{Lanes8, NoPacket, PacketPrep, WIDTH};
 use super::{Entry, PacketKernel, RayHits, closest, occluded, portable};
+use crate::Ray;
 use crate::layout::TriBlock;
 use crate::node::{Node, T_SLACK};
 use crate::simd_x86::Avx2;
 use crate::traverse::{Stack, Tree};
 use crate::watertight::{LaneHit, edge_functions_f64};
 
-impl PacketKernel for Avx2 {
+impl PacketKernel<WIDTH> for Avx2 {
     #[inline(always)]
-    fn cull(self, node: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
+    fn fill(self, p: &mut PacketPrep<WIDTH>, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
+        self.fill_packet(p, rays, corners)
+    }
+    #[inline(always)]
+    fn cull(self, node: &Node, p: &PacketPrep<WIDTH>, t_max_ub: f32) -> u8 {
         // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { cull_avx2(node, p, t_max_ub) }
     }
     #[inline(always)]
-    fn lanes(self, node: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
+    fn lanes(
+        self,
+        node: &Node,
+        p: &PacketPrep<WIDTH>,
+        children: u8,
+        rays: u32,
+        t_max: &Lanes8,
+    ) -> ([u32; 8], [f32; 8]) {
         // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { lanes_avx2(node, p, children, rays, t_max) }
     }
     #[inline(always)]
-    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits {
+    fn triangle(
+        self,
+        block: &TriBlock,
+        lane: usize,
+        p: &PacketPrep<WIDTH>,
+        rays: u32,
+        t_max: &Lanes8,
+    ) -> RayHits<WIDTH> {
         if !p.shared_k {
             return portable::triangle(block, lane, p, rays, t_max);
         }
         // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { triangle_avx2(block, lane, p, rays, t_max) }
     }
-}
-
-impl Avx2 {
-    /// Packet closest hits through the AVX2 kernels.
-    pub(crate) fn closest_packet(
+    fn closest_walk(
         self,
         tree: Tree,
-        p: &PacketPrep,
+        p: &PacketPrep<WIDTH>,
         t_max: f32,
         stack: &mut Stack<Entry>,
         single: &mut Stack,
-    ) -> [Option<(usize, LaneHit)>; 8] {
+    ) -> [Option<(usize, LaneHit)>; WIDTH] {
         // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { closest_tf(self, tree, p, t_max, stack, single) }
     }
-
-    /// Packet occlusion through the AVX2 kernels.
-    pub(crate) fn occluded_packet(
+    fn occluded_walk(
         self,
         tree: Tree,
-        p: &PacketPrep,
-        t_max: &[f32; 8],
+        p: &PacketPrep<WIDTH>,
+        t_max: &[f32; WIDTH],
         stack: &mut Stack<Entry>,
         single: &mut Stack,
-    ) -> u8 {
+    ) -> u32 {
         // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
         unsafe { occluded_tf(self, tree, p, t_max, stack, single) }
     }
@@ -66,11 +81,11 @@ impl Avx2 {
 fn closest_tf(
     k: Avx2,
     tree: Tree,
-    p: &PacketPrep,
+    p: &PacketPrep<WIDTH>,
     t_max: f32,
     stack: &mut Stack<Entry>,
     single: &mut Stack,
-) -> [Option<(usize, LaneHit)>; 8] {
+) -> [Option<(usize, LaneHit)>; WIDTH] {
     closest::closest_packet(k, tree, p, t_max, stack, single)
 }
 
@@ -78,11 +93,11 @@ fn closest_tf(
 fn occluded_tf(
     k: Avx2,
     tree: Tree,
-    p: &PacketPrep,
-    t_max: &[f32; 8],
+    p: &PacketPrep<WIDTH>,
+    t_max: &[f32; WIDTH],
     stack: &mut Stack<Entry>,
     single: &mut Stack,
-) -> u8 {
+) -> u32 {
     occluded::occluded_packet(k, tree, p, t_max, stack, single)
 }
 
@@ -100,7 +115,7 @@ unsafe fn planes(q: &[u8; 8]) -> __m256 {
 /// `portable::cull` with FMA roundings: children in lanes.
 #[allow(clippy::needless_range_loop)] // a indexes several arrays alike
 #[inline(always)]
-unsafe fn cull_avx2(n: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
+pub(crate) unsafe fn cull_avx2<const W: usize>(n: &Node, p: &PacketPrep<W>, t_max_ub: f32) -> u8 {
     // SAFETY: AVX2/FMA per the contract of `planes`; the only memory
     // read through pointers is the 8 bytes of `meta` and of each `q` row.
     unsafe {
@@ -131,7 +146,7 @@ unsafe fn cull_avx2(n: &Node, p: &PacketPrep, t_max_ub: f32) -> u8 {
 /// `portable::lanes` with FMA roundings: rays in lanes.
 #[allow(clippy::needless_range_loop)] // a indexes several arrays alike
 #[inline(always)]
-unsafe fn lanes_avx2(n: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &Lanes8) -> ([u8; 8], [f32; 8]) {
+unsafe fn lanes_avx2(n: &Node, p: &PacketPrep<WIDTH>, children: u8, rays: u32, t_max: &Lanes8) -> ([u32; 8], [f32; 8]) {
     // SAFETY: AVX2/FMA per the contract of `planes`; the aligned loads
     // read `Lanes8` values (`align(32)`), the stores write local arrays
     // of 8 floats.
@@ -153,7 +168,7 @@ unsafe fn lanes_avx2(n: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &L
         let in_rays =
             _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(rays as i32), bit), bit));
         let grow = _mm256_set1_ps(1.0 + T_SLACK);
-        let mut hit = [0u8; 8];
+        let mut hit = [0u32; 8];
         let mut near = [f32::INFINITY; 8];
         let mut kids = children;
         while kids != 0 {
@@ -168,7 +183,7 @@ unsafe fn lanes_avx2(n: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &L
                 t1 = _mm256_min_ps(_mm256_fmadd_ps(qf, s[a], hi[a]), t1);
             }
             let ok = _mm256_and_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, _mm256_mul_ps(t1, grow)), in_rays);
-            let m = (_mm256_movemask_ps(ok) as u32) as u8;
+            let m = _mm256_movemask_ps(ok) as u32;
             if m != 0 {
                 hit[c] = m;
                 // The smallest entry distance over the rays that hit.
@@ -190,7 +205,7 @@ unsafe fn lanes_avx2(n: &Node, p: &PacketPrep, children: u8, rays: u8, t_max: &L
 /// compile with AVX2 too, and it still inlines into the traversals.)
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-unsafe fn triangle_avx2(b: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_max: &Lanes8) -> RayHits {
+unsafe fn triangle_avx2(b: &TriBlock, lane: usize, p: &PacketPrep<WIDTH>, rays: u32, t_max: &Lanes8) -> RayHits<WIDTH> {
     // SAFETY: AVX2/FMA per the contract of `planes`; the aligned loads
     // read `Lanes8` values (`align(32)`), the stores write local arrays of
     // 8 floats.
@@ -215,7 +230,7 @@ unsafe fn triangle_avx2(b: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_m
         let zero = _mm256_setzero_ps();
         let eq0 = |x: __m256| _mm256_cmp_ps::<_CMP_EQ_OQ>(x, zero);
         let on_edge = _mm256_or_ps(_mm256_or_ps(eq0(u), eq0(v)), eq0(w));
-        let redo = (_mm256_movemask_ps(on_edge) as u32 as u8) & rays;
+        let redo = (_mm256_movemask_ps(on_edge) as u32) & rays;
         if redo != 0 {
             let st = |x: __m256| {
                 let mut a = Lanes8::default();
@@ -234,8 +249,8 @@ unsafe fn triangle_avx2(b: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_m
         let gt0 = |x: __m256| _mm256_cmp_ps::<_CMP_GT_OQ>(x, zero);
         let neg = _mm256_or_ps(_mm256_or_ps(lt0(u), lt0(v)), lt0(w));
         let pos = _mm256_or_ps(_mm256_or_ps(gt0(u), gt0(v)), gt0(w));
-        let inside = !(_mm256_movemask_ps(_mm256_and_ps(neg, pos)) as u32 as u8) & rays;
-        let mut out = RayHits { mask: 0, t: Lanes8::default(), u: Lanes8::default(), v: Lanes8::default() };
+        let inside = !(_mm256_movemask_ps(_mm256_and_ps(neg, pos)) as u32) & rays;
+        let mut out = RayHits::none();
         if inside == 0 {
             return out;
         }
@@ -247,7 +262,7 @@ unsafe fn triangle_avx2(b: &TriBlock, lane: usize, p: &PacketPrep, rays: u8, t_m
         // det = 0 gives t = ±inf or NaN, which the range test rejects.
         let t = _mm256_div_ps(t_scaled, det);
         let in_range = _mm256_and_ps(gt0(t), _mm256_cmp_ps::<_CMP_LT_OQ>(t, ld(t_max)));
-        out.mask = (_mm256_movemask_ps(in_range) as u32 as u8) & inside;
+        out.mask = (_mm256_movemask_ps(in_range) as u32) & inside;
         if out.mask != 0 {
             _mm256_store_ps(out.t.0.as_mut_ptr(), t);
             _mm256_store_ps(out.u.0.as_mut_ptr(), _mm256_div_ps(v, det));

@@ -1,11 +1,12 @@
-//! Packet answers against single-ray answers, ray by ray, for both
-//! kernels: random and adversarial rays (aimed at shared vertices and
+//! Packet answers against single-ray answers, ray by ray, for every
+//! kernel and packet width (8 rays: portable and AVX2; 16: AVX-512, and
+//! the portable code at 16 for the generic walk): random and adversarial rays (aimed at shared vertices and
 //! edges, grazing planes, identical rays, lanes masked off, short
 //! packets, incoherent groups), closest hits and shadow rays.
 use glam::Vec3;
 
 use super::PacketKernel;
-use super::prep::{Lanes8, PacketPrep, WIDTH};
+use super::prep::{Lanes, PacketPrep, WIDE, WIDTH};
 use crate::brute_force_tests::{random_ray, scene, t_of};
 use crate::node::tests::random_node;
 use crate::traverse::Portable;
@@ -34,11 +35,11 @@ fn v3(rng: &mut fastrand::Rng, s: f32) -> Vec3 {
     Vec3::new(rng.f32() - 0.5, rng.f32() - 0.5, rng.f32() - 0.5) * s
 }
 
-/// Groups of up to 8 rays of many kinds; each comes with a `t_max`.
-fn packets(rng: &mut fastrand::Rng, count: usize) -> Vec<(Vec<Ray>, f32)> {
+/// Groups of up to `width` rays of many kinds; each comes with a `t_max`.
+fn packets(rng: &mut fastrand::Rng, count: usize, width: usize) -> Vec<(Vec<Ray>, f32)> {
     let mut out = Vec::new();
     for _ in 0..count {
-        let len = if rng.u32(0..6) == 0 { rng.usize(1..=WIDTH) } else { WIDTH };
+        let len = if rng.u32(0..6) == 0 { rng.usize(1..=width) } else { width };
         let t_max = match rng.u32(0..4) {
             0 => rng.f32() * 40.0,
             _ => f32::INFINITY,
@@ -75,7 +76,7 @@ fn packets(rng: &mut fastrand::Rng, count: usize) -> Vec<(Vec<Ray>, f32)> {
                     })
                     .collect()
             }
-            // Eight identical rays.
+            // Identical rays.
             3 => vec![Ray { origin, direction: v3(rng, 1.0) }; len],
             // Lanes masked off: zero and non-finite rays among valid ones.
             4 => (0..len)
@@ -140,22 +141,27 @@ fn check_occluded(bvh: &Bvh, groups: &[(Vec<Ray>, f32)], rng: &mut fastrand::Rng
     blocked
 }
 
-/// Both kernels (AVX2 where the CPU has it), and the deep-stack path.
+/// Every kernel this CPU has (16-ray packets where it has AVX-512, then
+/// 8-ray AVX2 packets, then the portable kernel), and the deep-stack path.
 #[test]
 fn packets_equal_single_rays() {
     let mut rng = fastrand::Rng::with_seed(31);
     let mut tris = scene(&mut rng, 3_000);
     tris.extend(grid(8));
-    let groups = packets(&mut rng, 1_500);
+    let groups = packets(&mut rng, 1_500, WIDE);
     let mut bvh = Bvh::build(&tris);
     assert!(bvh.packets_ok);
-    let formed = groups.iter().filter(|(rays, _)| PacketPrep::new(rays, bvh.corners).is_ok()).count();
+    let formed = groups.iter().filter(|(rays, _)| PacketPrep::<WIDE>::new(rays, bvh.corners).is_ok()).count();
     assert!(formed > groups.len() / 2, "only {formed} of {} groups form packets", groups.len());
-    for pass in 0..3 {
+    for pass in 0..4 {
         if pass == 1 {
-            bvh.force_portable_kernel();
+            bvh.force_narrow_packets();
+            assert_eq!(bvh.packet_width(), WIDTH);
         }
         if pass == 2 {
+            bvh.force_portable_kernel();
+        }
+        if pass == 3 {
             let depth = bvh.stats().max_depth;
             bvh.force_deep_stack(crate::traverse::stack_need(depth));
         }
@@ -188,7 +194,7 @@ fn vertex_ties_are_exercised() {
 /// The per-ray lane test accepts exactly the children the single-ray box
 /// test accepts, with the same entry distance; the interval test keeps
 /// every one of them.
-fn check_lanes<K: PacketKernel>(k: K) {
+fn check_lanes<const W: usize, K: PacketKernel<W>>(k: K) {
     let mut rng = fastrand::Rng::with_seed(41);
     let mut accepted = 0;
     for _ in 0..20_000 {
@@ -198,14 +204,14 @@ fn check_lanes<K: PacketKernel>(k: K) {
         let origin = p0 + v3(&mut rng, 4.0) * Vec3::from(n.spacing()) * 255.0;
         let aim = p0 + Vec3::new(rng.f32(), rng.f32(), rng.f32()) * Vec3::from(n.spacing()) * 255.0;
         let spread = 10f32.powi(rng.i32(-3..1));
-        let rays: Vec<Ray> = (0..WIDTH)
+        let rays: Vec<Ray> = (0..W)
             .map(|_| {
                 let o = if rng.bool() { origin } else { origin + v3(&mut rng, spread) };
                 Ray { origin: o, direction: (aim - o) + v3(&mut rng, spread) * (aim - o).length() }
             })
             .collect();
-        let Ok(p) = PacketPrep::new(&rays, corners) else { continue };
-        let t_max = Lanes8(std::array::from_fn(|_| if rng.bool() { f32::INFINITY } else { rng.f32() * 3.0 }));
+        let Ok(p) = PacketPrep::<W>::new(&rays, corners) else { continue };
+        let t_max = Lanes(std::array::from_fn(|_| if rng.bool() { f32::INFINITY } else { rng.f32() * 3.0 }));
         let ub = t_max.0.iter().copied().fold(0.0, f32::max);
         let culled = k.cull(&n, &p, ub);
         let all: u8 = (0..8).filter(|&c| n.meta[c] != 0).map(|c| 1u8 << c).sum();
@@ -215,7 +221,7 @@ fn check_lanes<K: PacketKernel>(k: K) {
                 continue;
             }
             let mut want_near = f32::INFINITY;
-            for r in 0..WIDTH {
+            for r in 0..W {
                 if p.valid & (1 << r) == 0 {
                     continue;
                 }
@@ -236,22 +242,33 @@ fn check_lanes<K: PacketKernel>(k: K) {
 
 #[test]
 fn portable_lane_and_interval_tests_agree_with_single_rays() {
-    check_lanes(Portable);
+    check_lanes::<WIDTH, _>(Portable);
+    check_lanes::<WIDE, _>(Portable);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn avx2_lane_and_interval_tests_agree_with_single_rays() {
     if let Some(k) = crate::simd_x86::Avx2::detect() {
-        check_lanes(k);
+        check_lanes::<WIDTH, _>(k);
+    }
+}
+
+/// Runs only where the CPU has AVX-512F (elsewhere there is nothing to
+/// test: the 16-ray kernel is never chosen).
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx512_lane_and_interval_tests_agree_with_single_rays() {
+    if let Some(k) = super::Avx512::detect() {
+        check_lanes::<WIDE, _>(k);
     }
 }
 
 /// A packet's every field as bits (signed zeros told apart), for the
 /// kernel fills' comparison.
-fn prep_bits(p: &PacketPrep) -> Vec<u32> {
-    let mut v = vec![p.valid as u32];
-    for r in (0..WIDTH).map(|r| p.ray(r)) {
+fn prep_bits<const W: usize>(p: &PacketPrep<W>) -> Vec<u32> {
+    let mut v = vec![p.valid];
+    for r in (0..W).map(|r| p.ray(r)) {
         v.extend(
             r.org
                 .iter()
@@ -283,7 +300,7 @@ fn prep_bits(p: &PacketPrep) -> Vec<u32> {
 /// Rays whose components probe `RayPrep::new`'s branches: ties between
 /// the largest components, zero and tiny components, signed zeros,
 /// negative dominant axes, huge and non-finite values.
-fn awkward_rays(rng: &mut fastrand::Rng) -> Vec<Ray> {
+fn awkward_rays(rng: &mut fastrand::Rng, width: usize) -> Vec<Ray> {
     let pick = |rng: &mut fastrand::Rng| -> f32 {
         match rng.u32(0..12) {
             0 => 0.0,
@@ -299,7 +316,7 @@ fn awkward_rays(rng: &mut fastrand::Rng) -> Vec<Ray> {
         }
     };
     let base = Ray { origin: v3(rng, 20.0), direction: v3(rng, 2.0) };
-    (0..rng.usize(0..=WIDTH))
+    (0..rng.usize(0..=width))
         .map(|_| {
             let mut r = base;
             for a in 0..3 {
@@ -315,19 +332,17 @@ fn awkward_rays(rng: &mut fastrand::Rng) -> Vec<Ray> {
         .collect()
 }
 
-#[cfg(target_arch = "x86_64")]
-#[test]
-fn avx2_packet_fill_is_the_portable_one_bit_for_bit() {
-    let Some(k) = crate::simd_x86::Avx2::detect() else { return };
+/// `k`'s packet fill against the portable one, bit for bit.
+fn check_fill<const W: usize, K: PacketKernel<W>>(k: K) {
     let mut rng = fastrand::Rng::with_seed(7);
     let corners = (Vec3::new(-40.0, -30.0, -5.0), Vec3::new(35.0, 44.0, 9.0));
     let (mut formed, mut empty, mut incoherent) = (0, 0, 0);
-    let mut groups: Vec<Vec<Ray>> = packets(&mut rng, 3000).into_iter().map(|(r, _)| r).collect();
-    groups.extend((0..20_000).map(|_| awkward_rays(&mut rng)));
+    let mut groups: Vec<Vec<Ray>> = packets(&mut rng, 3000, W).into_iter().map(|(r, _)| r).collect();
+    groups.extend((0..20_000).map(|_| awkward_rays(&mut rng, W)));
     for rays in &groups {
-        let (mut a, mut b) = (PacketPrep::blank(), PacketPrep::blank());
+        let (mut a, mut b) = (PacketPrep::<W>::blank(), PacketPrep::<W>::blank());
         let ra = a.fill_portable(rays, corners);
-        let rb = k.fill_packet(&mut b, rays, corners);
+        let rb = k.fill(&mut b, rays, corners);
         match (ra, rb) {
             (Ok(()), Ok(())) => {
                 formed += 1;
@@ -338,5 +353,100 @@ fn avx2_packet_fill_is_the_portable_one_bit_for_bit() {
             _ => panic!("the fills disagree on whether {rays:?} is a packet"),
         }
     }
-    assert!(formed > 3000 && empty > 100 && incoherent > 1000, "{formed} {empty} {incoherent}");
+    assert!(formed > 2000 && empty > 100 && incoherent > 1000, "{formed} {empty} {incoherent}");
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx2_packet_fill_is_the_portable_one_bit_for_bit() {
+    if let Some(k) = crate::simd_x86::Avx2::detect() {
+        check_fill::<WIDTH, _>(k);
+    }
+}
+
+/// Runs only where the CPU has AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx512_packet_fill_is_the_portable_one_bit_for_bit() {
+    if let Some(k) = super::Avx512::detect() {
+        check_fill::<WIDE, _>(k);
+    }
+}
+
+/// Rays aimed at points of a triangle's edges, where the `f32` edge
+/// function is often exactly zero and the kernel must redo it in `f64` as
+/// the single-ray test does: `k`'s triangle test against
+/// `intersect_lane`, lane by lane. Returns how many lanes took the redo
+/// with an `f64` answer that differs from zero (the cases that test it).
+fn check_edge_rays<const W: usize, K: PacketKernel<W>>(k: K) -> usize {
+    use crate::layout::TriBlock;
+    use crate::watertight::{edge_functions_f64, intersect_lane};
+    let mut rng = fastrand::Rng::with_seed(53);
+    let mut redone = 0;
+    for _ in 0..4_000 {
+        let tri = [v3(&mut rng, 10.0), v3(&mut rng, 10.0), v3(&mut rng, 10.0)];
+        let mut block = TriBlock::default();
+        block.set(1, &tri);
+        let origin = v3(&mut rng, 10.0) + Vec3::Z * 20.0;
+        let rays: Vec<Ray> = (0..W)
+            .map(|_| {
+                let e = rng.usize(0..3);
+                let (a, b) = (tri[e], tri[(e + 1) % 3]);
+                let o = if rng.bool() { origin } else { origin + v3(&mut rng, 1.0) };
+                Ray { origin: o, direction: a + (b - a) * rng.f32() - o }
+            })
+            .collect();
+        let Ok(p) = PacketPrep::<W>::new(&rays, (Vec3::splat(-10.0), Vec3::splat(30.0))) else { continue };
+        let t_max = Lanes([f32::INFINITY; W]);
+        let got = k.triangle(&block, 1, &p, p.valid, &t_max);
+        for r in 0..W {
+            if p.valid & (1 << r) == 0 {
+                continue;
+            }
+            let ray = p.ray(r);
+            let want = intersect_lane(&block, 1, &ray, f32::INFINITY);
+            let bits = |h: Option<LaneHit>| h.map(|h| (h.t.to_bits(), h.u.to_bits(), h.v.to_bits()));
+            let mine = (got.mask & (1 << r) != 0).then(|| LaneHit { t: got.t.0[r], u: got.u.0[r], v: got.v.0[r] });
+            assert_eq!(bits(mine), bits(want), "ray {r} of {rays:?} at {tri:?}");
+            // The f32 edge functions, as `intersect_lane` makes them.
+            let [kx, ky, kz] = ray.k.map(usize::from);
+            let s = |v: usize| {
+                let az = tri[v][kz] - ray.org[kz];
+                ((tri[v][kx] - ray.org[kx]) - ray.shear[0] * az, (tri[v][ky] - ray.org[ky]) - ray.shear[1] * az)
+            };
+            let ((ax, ay), (bx, by), (cx, cy)) = (s(0), s(1), s(2));
+            let f32s = [cx * by - cy * bx, ax * cy - ay * cx, bx * ay - by * ax];
+            let f64s = edge_functions_f64(ax, ay, bx, by, cx, cy);
+            redone += usize::from(f32s.contains(&0.0) && f32s != f64s);
+        }
+    }
+    redone
+}
+
+use crate::watertight::LaneHit;
+
+#[test]
+fn edge_rays_take_the_exact_edge_test_portable() {
+    for n in [check_edge_rays::<WIDTH, _>(Portable), check_edge_rays::<WIDE, _>(Portable)] {
+        assert!(n > 100, "only {n} lanes needed the f64 edge test: test too weak");
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn edge_rays_take_the_exact_edge_test_avx2() {
+    if let Some(k) = crate::simd_x86::Avx2::detect() {
+        let n = check_edge_rays::<WIDTH, _>(k);
+        assert!(n > 100, "only {n} lanes needed the f64 edge test: test too weak");
+    }
+}
+
+/// Runs only where the CPU has AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn edge_rays_take_the_exact_edge_test_avx512() {
+    if let Some(k) = super::Avx512::detect() {
+        let n = check_edge_rays::<WIDE, _>(k);
+        assert!(n > 100, "only {n} lanes needed the f64 edge test: test too weak");
+    }
 }
