@@ -172,11 +172,22 @@ fn fill_tf(p: &mut PacketPrep<WIDE>, rays: &[Ray], corners: (Vec3, Vec3)) -> Res
         }
     };
     // Component c of ray i is float 6i + c of the rays (`Ray` is
-    // `repr(C)`, two `Vec3`s): one gather per component.
-    let at = _mm512_setr_epi32(0, 6, 12, 18, 24, 30, 36, 42, 48, 54, 60, 66, 72, 78, 84, 90);
+    // `repr(C)`, two `Vec3`s): the 96 floats in six registers, and per
+    // component one two-register permute for each third of them, merged.
     let base = r.as_ptr() as *const f32;
-    // SAFETY: every offset 6i + c (i < 16, c < 6) is a float of `r`.
-    let lane = |c: i32| unsafe { _mm512_i32gather_ps::<4>(_mm512_add_epi32(at, _mm512_set1_epi32(c)), base) };
+    // SAFETY: the six loads read the 96 floats of `r`.
+    let all: [__m512; 6] = std::array::from_fn(|k| unsafe { _mm512_loadu_ps(base.add(16 * k)) });
+    let at = _mm512_setr_epi32(0, 6, 12, 18, 24, 30, 36, 42, 48, 54, 60, 66, 72, 78, 84, 90);
+    let lane = |c: i32| {
+        let i = _mm512_add_epi32(at, _mm512_set1_epi32(c));
+        let idx = _mm512_and_si512(i, _mm512_set1_epi32(31));
+        let second = _mm512_cmpge_epi32_mask(i, _mm512_set1_epi32(32));
+        let third = _mm512_cmpge_epi32_mask(i, _mm512_set1_epi32(64));
+        let a = _mm512_permutex2var_ps(all[0], idx, all[1]);
+        let b = _mm512_permutex2var_ps(all[2], idx, all[3]);
+        let c = _mm512_permutex2var_ps(all[4], idx, all[5]);
+        _mm512_mask_blend_ps(third, _mm512_mask_blend_ps(second, a, b), c)
+    };
     let (mut ox, mut oy, mut oz) = (lane(0), lane(1), lane(2));
     let (mut dx, mut dy, mut dz) = (lane(3), lane(4), lane(5));
     // SAFETY (for the helpers): this function enables AVX-512F.
