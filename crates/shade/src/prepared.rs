@@ -8,10 +8,10 @@ use strahl_scene::Scene;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RowPath {
     /// The row renderer (`row.rs`): chunks of camera rays traced as
-    /// bundles (coherent packets of 8 on single-level geometry; one ray
-    /// at a time through both levels where there are instances), their
-    /// hits shaded in columns, each light's shadow rays traced as bundles
-    /// too. Any scene without MASK or BLEND materials.
+    /// bundles (coherent packets of 16 rays with AVX-512, else 8, on
+    /// single-level geometry; one ray at a time through both levels where
+    /// there are instances), their hits shaded in columns, each light's
+    /// shadow rays traced as bundles too. Any scene without MASK or BLEND materials.
     Bundles,
     /// The row renderer with every query one ray at a time: for tests and
     /// benchmarks that compare the bundle walks with the single-ray ones.

@@ -3,8 +3,8 @@
 //! together in columns light by light, each light's shadow rays (which
 //! share an end point or a direction) traced as bundles too.
 //!
-//! The bundle walks serve single-level geometry (packets of 8 coherent
-//! rays); with instances, the queries go one ray at a time through both
+//! The bundle walks serve single-level geometry (packets of 16 coherent
+//! rays where the CPU has AVX-512, else 8); with instances, the queries go one ray at a time through both
 //! levels, and the shading is the same. Each ray gets its single-ray
 //! answer and each hit's color sums the terms of [`Renderer::shade`] in
 //! its order (ambient, then the lights in scene order, then texture and

@@ -1,5 +1,6 @@
-//! The packet fill ([`PacketKernel::fill`](super::PacketKernel::fill)) with AVX2: the 8 rays' `RayPrep` terms computed
-//! lane-wise, one ray per lane, straight into the packet.
+//! The packet fill ([`PacketKernel::fill`](super::PacketKernel::fill))
+//! with AVX2: the 8 rays' `RayPrep` terms computed lane-wise, one ray per
+//! lane, straight into the packet.
 //!
 //! Each lane does the steps of `RayPrep::new` in the same order with the
 //! same IEEE operations (select, divide, multiply, add, max; no fused
