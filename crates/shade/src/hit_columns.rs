@@ -139,6 +139,7 @@ impl HitColumns {
 
     /// Takes the hits of `rays`, in ray order, and computes their frames.
     /// `instances` gives each ray's instance (empty: none has one).
+    #[inline(always)]
     pub fn fill(&mut self, scene: &Scene, rays: &[Ray], hits: &[Option<Hit>], instances: &[Option<u32>]) {
         self.hits.clear();
         self.instances.clear();
@@ -167,6 +168,7 @@ impl HitColumns {
     /// Steps 1–2 for every hit, as `Renderer::surface` computes them
     /// (`world_point`, then `facing`): four world-space hits at a time in
     /// lanes; a group with an instanced hit one hit at a time.
+    #[inline(always)]
     fn frames(&mut self, scene: &Scene, padded: usize) {
         let instanced = !self.instances.is_empty();
         for c in [&mut self.p, &mut self.geometric, &mut self.n, &mut self.a] {
@@ -223,6 +225,7 @@ impl HitColumns {
     /// Steps 3–5 of one light for every hit, as `Renderer::light_term`
     /// computes them (`LightSample::try_new`, n·l, `attenuation`,
     /// `shadow_ray`, the dot products of `phong_terms`): into `out`.
+    #[inline(always)]
     pub fn light(&self, light: &Lightsource, out: &mut LightColumns) {
         let padded = self.len.next_multiple_of(WIDTH);
         out.set_len(padded);

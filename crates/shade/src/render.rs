@@ -197,6 +197,9 @@ pub(crate) struct Renderer<'a> {
     pub(crate) blend: bool,
     /// Whether any material is KHR_materials_unlit.
     pub(crate) has_unlit: bool,
+    /// Where the CPU has AVX2 and FMA: the row renderer then runs compiled
+    /// for them (`row.rs`).
+    pub(crate) cpu: Option<crate::row::Avx2Rows>,
 }
 
 /// A hit point with what its lights need (Shading steps 1–2 done).
@@ -265,6 +268,7 @@ impl<'a> Renderer<'a> {
             non_opaque: scene.has_non_opaque(),
             blend: scene.has_blend(),
             has_unlit: scene.materials().iter().any(|m| m.model == MaterialModel::Unlit),
+            cpu: crate::row::Avx2Rows::detect(),
         }
     }
 
@@ -274,7 +278,9 @@ impl<'a> Renderer<'a> {
     }
 
     /// Camera rays `start..end` of row `j` (ray `k` is sample `k % spp` of
-    /// pixel `k / spp`) into `rays`.
+    /// pixel `k / spp`) into `rays`. (Always inlined: the row renderer's
+    /// CPU-specific entry compiles it for that CPU.)
+    #[inline(always)]
     pub fn camera_rays(&self, j: u32, start: usize, end: usize, rays: &mut Vec<Ray>) {
         rays.clear();
         let mut cursor = self.sampler.cursor(start);

@@ -79,12 +79,60 @@ impl RowScratch {
     }
 }
 
+/// Proof that this CPU has AVX2 and FMA (made only by
+/// [`Avx2Rows::detect`]): the row renderer then runs compiled for them.
+/// The bits do not change: a `target_feature` function only changes the
+/// instructions chosen (wider registers, three-operand forms), never the
+/// operations, and no multiply-add is fused unless the code asks for one
+/// (glam's `cfg(target_feature = "fma")` paths are decided per crate at
+/// build time, so they stay as built).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx2Rows {
+    _detected: (),
+}
+
+impl Avx2Rows {
+    pub(crate) fn detect() -> Option<Avx2Rows> {
+        #[cfg(target_arch = "x86_64")]
+        if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            return Some(Avx2Rows { _detected: () });
+        }
+        None
+    }
+}
+
 impl Renderer<'_> {
     /// Row `j` into `out` (one pixel per entry): linear RGB and coverage,
     /// and the passes, averaged over each pixel's samples; adds the shadow
     /// rays it traced to `shadow_rays`. `bundles` false traces every ray on
     /// its own (the same answers).
     pub(crate) fn row(&self, j: u32, out: &mut RowOut, sc: &mut RowScratch, shadow_rays: &mut u64, bundles: bool) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(cpu) = self.cpu {
+            // SAFETY: `cpu` exists, so the CPU has AVX2 and FMA.
+            return unsafe { self.row_avx2(cpu, j, out, sc, shadow_rays, bundles) };
+        }
+        self.row_any(j, out, sc, shadow_rays, bundles);
+    }
+
+    /// [`Renderer::row`] compiled for AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn row_avx2(
+        &self,
+        _: Avx2Rows,
+        j: u32,
+        out: &mut RowOut,
+        sc: &mut RowScratch,
+        shadow_rays: &mut u64,
+        bundles: bool,
+    ) {
+        self.row_any(j, out, sc, shadow_rays, bundles);
+    }
+
+    /// [`Renderer::row`] for any CPU (inlined into its entries).
+    #[inline(always)]
+    fn row_any(&self, j: u32, out: &mut RowOut, sc: &mut RowScratch, shadow_rays: &mut u64, bundles: bool) {
         // The common case (no instance, no unlit material) compiled apart,
         // without their per-hit checks.
         if self.bvh.has_instances() || self.has_unlit {
