@@ -41,7 +41,7 @@ pub(crate) fn closest_packet<const W: usize, K: PacketKernel<W>>(
     }
     stack.push(Entry { node: 0, rays: p.valid, dist: 0.0 });
     while let Some(e) = stack.pop() {
-        let (rays, ub) = reaching(e.rays, e.dist, &grown);
+        let (rays, ub) = k.reaching(e.rays, e.dist, &grown);
         if rays == 0 {
             continue;
         }
@@ -119,7 +119,8 @@ pub(crate) fn closest_packet<const W: usize, K: PacketKernel<W>>(
 
 /// The rays of `rays` whose enlarged limit (`grown`, with the box tests'
 /// slack) reaches an entry at distance `dist`, and the largest of their
-/// limits (0 when none). Branch-free over the lanes.
+/// limits (0 when none): the portable [`PacketKernel::reaching`], and the
+/// definition the SIMD kernels match. Branch-free over the lanes.
 #[inline(always)]
 pub(crate) fn reaching<const W: usize>(rays: u32, dist: f32, grown: &Lanes<W>) -> (u32, f32) {
     let mut m = 0u32;

@@ -103,6 +103,11 @@ pub(crate) trait PacketKernel<const W: usize>: Kernel {
     fn fill(self, p: &mut PacketPrep<W>, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket>;
     /// Children (bit c) that some ray may meet within `t_max_ub`.
     fn cull(self, node: &Node, p: &PacketPrep<W>, t_max_ub: f32) -> u8;
+    /// The rays of `rays` whose enlarged limit (`grown`) reaches an entry
+    /// at distance `dist`, and the largest of their limits (0 when none):
+    /// exactly [`closest::reaching`]'s answer. (It runs at every stack pop,
+    /// so the kernels do it in lanes.)
+    fn reaching(self, rays: u32, dist: f32, grown: &Lanes<W>) -> (u32, f32);
     /// Per child in `children`: the rays of `rays` that meet it within
     /// their own `t_max`, and the smallest entry distance among those.
     fn lanes(self, node: &Node, p: &PacketPrep<W>, children: u8, rays: u32, t_max: &Lanes<W>) -> ([u32; 8], [f32; 8]);
@@ -139,6 +144,10 @@ impl<const W: usize> PacketKernel<W> for Portable {
     #[inline(always)]
     fn cull(self, node: &Node, p: &PacketPrep<W>, t_max_ub: f32) -> u8 {
         portable::cull(node, p, t_max_ub)
+    }
+    #[inline(always)]
+    fn reaching(self, rays: u32, dist: f32, grown: &Lanes<W>) -> (u32, f32) {
+        closest::reaching(rays, dist, grown)
     }
     #[inline(always)]
     fn lanes(self, node: &Node, p: &PacketPrep<W>, children: u8, rays: u32, t_max: &Lanes<W>) -> ([u32; 8], [f32; 8]) {

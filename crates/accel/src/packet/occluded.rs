@@ -7,7 +7,7 @@
 //! what the single walk keeps, and each triangle is tested against the
 //! packet's rays with each ray's own steps and limit
 //! ([`PacketKernel::triangle`]).
-use super::closest::{for_each_bit, for_each_slot, reaching};
+use super::closest::{for_each_bit, for_each_slot};
 use super::prep::{Lanes, PacketPrep};
 use super::{Entry, PacketKernel};
 use crate::layout::LANES;
@@ -50,7 +50,7 @@ pub(crate) fn occluded_packet<const W: usize, K: PacketKernel<W>>(
             continue;
         }
         // Every ray of the entry reaches it (its own test accepted it).
-        let (_, ub) = reaching(rays, 0.0, &grown);
+        let (_, ub) = k.reaching(rays, 0.0, &grown);
         let node = &tree.nodes[e.node as usize];
         let children = k.cull(node, p, ub);
         if children == 0 {

@@ -13,7 +13,7 @@ use std::arch::x86_64::*;
 use glam::Vec3;
 
 use super::prep::{Lanes, NoPacket, PacketPrep, TERM_LIMIT, WIDE, first_lanes, planes_of};
-use super::simd_x86::cull_avx2;
+use super::simd_x86::{cull_avx2, reaching_avx2};
 use super::{Entry, PacketKernel, RayHits, closest, occluded, portable};
 use crate::Ray;
 use crate::layout::TriBlock;
@@ -65,6 +65,16 @@ impl PacketKernel<WIDE> for Avx512 {
     fn cull(self, node: &Node, p: &PacketPrep<WIDE>, t_max_ub: f32) -> u8 {
         // SAFETY: as above (AVX2 and FMA).
         unsafe { cull_avx2(node, p, t_max_ub) }
+    }
+    #[inline(always)]
+    fn reaching(self, rays: u32, dist: f32, grown: &Lanes16) -> (u32, f32) {
+        // Two 8-ray halves (the largest limit is a maximum over values that
+        // are not NaN, so the halves' maxima combine in any order).
+        let (halves, _) = grown.0.as_chunks::<8>();
+        // SAFETY: as above (AVX2 and FMA).
+        let ((lo, lo_ub), (hi, hi_ub)) =
+            unsafe { (reaching_avx2(rays & 0xff, dist, &halves[0]), reaching_avx2(rays >> 8, dist, &halves[1])) };
+        (lo | (hi << 8), lo_ub.max(hi_ub))
     }
     #[inline(always)]
     fn lanes(

@@ -27,6 +27,11 @@ impl PacketKernel<WIDTH> for Avx2 {
         unsafe { cull_avx2(node, p, t_max_ub) }
     }
     #[inline(always)]
+    fn reaching(self, rays: u32, dist: f32, grown: &Lanes8) -> (u32, f32) {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { reaching_avx2(rays, dist, &grown.0) }
+    }
+    #[inline(always)]
     fn lanes(
         self,
         node: &Node,
@@ -140,6 +145,30 @@ pub(crate) unsafe fn cull_avx2<const W: usize>(n: &Node, p: &PacketPrep<W>, t_ma
         let full = _mm256_cvtepu8_epi32(_mm_loadl_epi64(n.meta.as_ptr() as *const __m128i));
         let present = _mm256_cmpgt_epi32(full, _mm256_setzero_si256());
         (_mm256_movemask_ps(_mm256_and_ps(hit, _mm256_castsi256_ps(present))) as u32) as u8
+    }
+}
+
+/// `closest::reaching` for 8 rays (bits 0..8 of `rays`) in lanes: the
+/// same product and comparison per ray. The largest limit is a maximum
+/// over values that are not NaN (a NaN limit reaches nothing), so the
+/// order of the lanes' maxima does not change it.
+#[inline(always)]
+pub(crate) unsafe fn reaching_avx2(rays: u32, dist: f32, grown: &[f32; 8]) -> (u32, f32) {
+    // SAFETY: AVX2 per the contract of `planes`; the load reads the 8
+    // floats of `grown`.
+    unsafe {
+        let g = _mm256_loadu_ps(grown.as_ptr());
+        let bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+        let in_rays =
+            _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(rays as i32), bit), bit));
+        let reach = _mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_set1_ps(dist), _mm256_mul_ps(g, _mm256_set1_ps(1.0 + T_SLACK)));
+        let ok = _mm256_and_ps(reach, in_rays);
+        // Lanes that do not reach count as 0, the scalar loop's start.
+        let v = _mm256_and_ps(ok, g);
+        let v = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+        let v = _mm_max_ps(v, _mm_movehl_ps(v, v));
+        let v = _mm_max_ss(v, _mm_shuffle_ps::<0b01>(v, v));
+        (_mm256_movemask_ps(ok) as u32, _mm_cvtss_f32(v))
     }
 }
 

@@ -450,3 +450,53 @@ fn edge_rays_take_the_exact_edge_test_avx512() {
         assert!(n > 100, "only {n} lanes needed the f64 edge test: test too weak");
     }
 }
+
+/// `k`'s [`PacketKernel::reaching`] against the portable definition, bit
+/// for bit: random ray masks, limits around the entry distance (equal,
+/// one ulp either side, infinite, NaN, zero) and distances.
+fn check_reaching<const W: usize, K: PacketKernel<W>>(k: K) {
+    let mut rng = fastrand::Rng::with_seed(11);
+    let mut some = 0;
+    for _ in 0..50_000 {
+        let dist = match rng.u32(0..4) {
+            0 => 0.0,
+            1 => f32::INFINITY,
+            _ => rng.f32() * 10.0,
+        };
+        let grown = Lanes(std::array::from_fn(|_| {
+            // A limit g reaches dist where dist <= g·(1 + T_SLACK).
+            let at = dist / (1.0 + crate::node::T_SLACK);
+            match rng.u32(0..8) {
+                0 => at,
+                1 => f32::from_bits(at.to_bits().saturating_add(1)),
+                2 => f32::from_bits(at.to_bits().saturating_sub(1)),
+                3 => f32::INFINITY,
+                4 => f32::NAN,
+                5 => 0.0,
+                _ => rng.f32() * 12.0,
+            }
+        }));
+        let rays = rng.u32(..) & super::prep::first_lanes(W);
+        let (want, got) = (super::closest::reaching(rays, dist, &grown), k.reaching(rays, dist, &grown));
+        assert_eq!((want.0, want.1.to_bits()), (got.0, got.1.to_bits()), "{rays:b} {dist} {:?}", grown.0);
+        some += usize::from(want.0 != 0);
+    }
+    assert!(some > 10_000, "{some}");
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx2_reaching_is_the_portable_one() {
+    if let Some(k) = crate::simd_x86::Avx2::detect() {
+        check_reaching::<WIDTH, _>(k);
+    }
+}
+
+/// Runs only where the CPU has AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx512_reaching_is_the_portable_one() {
+    if let Some(k) = super::Avx512::detect() {
+        check_reaching::<WIDE, _>(k);
+    }
+}
