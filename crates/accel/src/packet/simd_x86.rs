@@ -151,7 +151,10 @@ pub(crate) unsafe fn cull_avx2<const W: usize>(n: &Node, p: &PacketPrep<W>, t_ma
 /// `closest::reaching` for 8 rays (bits 0..8 of `rays`) in lanes: the
 /// same product and comparison per ray. The largest limit is a maximum
 /// over values that are not NaN (a NaN limit reaches nothing), so the
-/// order of the lanes' maxima does not change it.
+/// order of the lanes' maxima does not change it. For an entry distance
+/// `dist ≥ 0` (the walks' only ones: the root's 0 and the lane tests'
+/// entry distances, which start at 0) every reaching limit is ≥ 0 too, so
+/// the lanes that do not reach may count as 0, the scalar loop's start.
 #[inline(always)]
 pub(crate) unsafe fn reaching_avx2(rays: u32, dist: f32, grown: &[f32; 8]) -> (u32, f32) {
     // SAFETY: AVX2 per the contract of `planes`; the load reads the 8
@@ -163,7 +166,6 @@ pub(crate) unsafe fn reaching_avx2(rays: u32, dist: f32, grown: &[f32; 8]) -> (u
             _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(rays as i32), bit), bit));
         let reach = _mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_set1_ps(dist), _mm256_mul_ps(g, _mm256_set1_ps(1.0 + T_SLACK)));
         let ok = _mm256_and_ps(reach, in_rays);
-        // Lanes that do not reach count as 0, the scalar loop's start.
         let v = _mm256_and_ps(ok, g);
         let v = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
         let v = _mm_max_ps(v, _mm_movehl_ps(v, v));
