@@ -19,21 +19,26 @@ def test_python_threads_run_while_rendering(showcase):
 
     t = threading.Thread(target=spin)
     t.start()
+    renders = 0
     try:
         time.sleep(0.05)
         before = count
         start = time.monotonic()
-        showcase.render(width=480, spp=8)
+        # Renders back to back until 0.3 s have passed, however fast the
+        # machine renders one.
+        while time.monotonic() - start < 0.3:
+            showcase.render(width=480, spp=8)
+            renders += 1
         seconds = time.monotonic() - start
         during = count - before
     finally:
         stop.set()
         t.join()
-    # Holding the GIL would freeze the thread for the whole render (a
-    # handful of steps at most); released, it steps every ~1 ms.
-    assert seconds > 0.2, f"the render took only {seconds:.3f} s: too short to tell"
-    assert during >= 0.2 * seconds * 1000 * 0.1, (during, seconds)
-    assert during >= 20, (during, seconds)
+    # Holding the GIL would freeze the thread during each render (it could
+    # step once or twice between two renders); released, it steps every
+    # ~1 ms.
+    assert during >= 0.2 * seconds * 1000 * 0.1, (during, seconds, renders)
+    assert during >= 20 + 3 * renders, (during, seconds, renders)
 
 
 @pytest.fixture

@@ -60,6 +60,27 @@ impl Column3 {
     fn bytes(n: usize) -> usize {
         3 * n * size_of::<f32>()
     }
+
+    /// The first `n` entries (at most the column's length).
+    #[inline(always)]
+    fn first(&self, n: usize) -> First3<'_> {
+        First3 { x: &self.x[..n], y: &self.y[..n], z: &self.z[..n] }
+    }
+}
+
+/// A column's first `n` entries, as slices of exactly `n`: a loop below
+/// `n` indexes them without further bounds checks.
+struct First3<'a> {
+    x: &'a [f32],
+    y: &'a [f32],
+    z: &'a [f32],
+}
+
+impl First3<'_> {
+    #[inline(always)]
+    fn get(&self, i: usize) -> Vec3 {
+        Vec3::new(self.x[i], self.y[i], self.z[i])
+    }
 }
 
 /// Corner `k` of four triangles into lanes.
@@ -320,6 +341,39 @@ impl LightColumns {
         }
     }
 
+    /// The columns of the first `n` hits (at most the columns' length),
+    /// for a loop over them.
+    #[inline(always)]
+    pub fn first(&self, n: usize) -> LightView<'_> {
+        LightView {
+            candidate: &self.candidate[..n],
+            l: self.l.first(n),
+            distance: &self.distance[..n],
+            n_dot_l: &self.n_dot_l[..n],
+            r_dot_a: &self.r_dot_a[..n],
+            f_att: &self.f_att[..n],
+            origin: self.origin.first(n),
+            direction: self.direction.first(n),
+            t_max: &self.t_max[..n],
+        }
+    }
+}
+
+/// [`LightColumns`] of a chunk's first `n` hits, every column exactly `n`
+/// long (see [`LightColumns::first`]).
+pub(crate) struct LightView<'a> {
+    pub candidate: &'a [bool],
+    l: First3<'a>,
+    distance: &'a [f32],
+    pub n_dot_l: &'a [f32],
+    pub r_dot_a: &'a [f32],
+    pub f_att: &'a [f32],
+    origin: First3<'a>,
+    direction: First3<'a>,
+    pub t_max: &'a [f32],
+}
+
+impl LightView<'_> {
     /// The `i`-th hit's light sample and shadow ray.
     #[inline(always)]
     pub fn sample(&self, i: usize) -> (LightSample, Ray) {

@@ -269,7 +269,7 @@ impl Renderer<'_> {
         sc.pass_terms.clear();
         sc.columns.light(light, &mut sc.light);
         let shaped = has_shape(light);
-        let lc = &sc.light;
+        let lc = sc.light.first(sc.phong.len());
         for (i, phong) in sc.phong.iter().enumerate() {
             if !lc.candidate[i] || (GENERAL && !sc.is_lit(i)) {
                 continue;
