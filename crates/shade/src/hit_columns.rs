@@ -50,6 +50,13 @@ impl Column3 {
         v.z.write_to_slice(&mut self.z[i..]);
     }
 
+    /// Lane group `i..i + WIDTH`, each component a slice of `WIDTH`
+    /// (one bounds check per component for the group's lanes).
+    #[inline(always)]
+    fn group_mut(&mut self, i: usize) -> (&mut [f32], &mut [f32], &mut [f32]) {
+        (&mut self.x[i..i + WIDTH], &mut self.y[i..i + WIDTH], &mut self.z[i..i + WIDTH])
+    }
+
     #[inline(always)]
     fn store_lane(&mut self, i: usize, v: Vec3) {
         self.x[i] = v.x;
@@ -293,12 +300,15 @@ impl HitColumns {
             n_dot_l.write_to_slice(&mut out.n_dot_l[i..]);
             r_dot_a.write_to_slice(&mut out.r_dot_a[i..]);
             f_att.write_to_slice(&mut out.f_att[i..]);
+            let candidates = &mut out.candidate[i..i + WIDTH];
+            let (ox, oy, oz) = out.origin.group_mut(i);
+            let (dx, dy, dz) = out.direction.group_mut(i);
             for k in 0..WIDTH {
-                out.candidate[i + k] = candidate.test(k);
+                candidates[k] = candidate.test(k);
                 let origin = offset_ray_origin_unit(p.lane(k), side.lane(k));
-                out.origin.store_lane(i + k, origin);
+                (ox[k], oy[k], oz[k]) = (origin.x, origin.y, origin.z);
                 let direction = if finite_light { target.lane(k) - origin } else { l.lane(k) };
-                out.direction.store_lane(i + k, direction);
+                (dx[k], dy[k], dz[k]) = (direction.x, direction.y, direction.z);
             }
             F4::splat(if finite_light { 1.0 } else { f32::INFINITY }).write_to_slice(&mut out.t_max[i..]);
         }
