@@ -197,6 +197,7 @@ impl Material {
     /// `vertex_color` (white when the primitive has none): the color
     /// multiplies b before the mapping; overridden terms stay as given.
     #[must_use]
+    #[inline]
     pub fn phong(&self, vertex_color: Vec3) -> Phong {
         let own =
             Phong { ambient: self.ambient, diffuse: self.diffuse, specular: self.specular, shininess: self.shininess };

@@ -4,11 +4,12 @@
 //! terms) run four hits at a time in SIMD lanes (`lanes.rs`), with the
 //! operations of the one-hit functions in `render.rs` and `lighting.rs` in
 //! the same order, so the bits are the same (the `packet_path` tests
-//! compare the row paths bit for bit). What cannot run in lanes (the
-//! material and its `powf`, the spot cone, the origin offset's bit steps,
-//! an instance's matrices) stays per hit.
+//! compare the row paths bit for bit); the shadow ray's origin offset
+//! runs in lanes too (`offset_ray_origin_unit4`). What cannot run in lanes
+//! (the material and its `powf`, the spot cone, an instance's matrices)
+//! stays per hit.
 use glam::Vec3;
-use strahl_accel::{Hit, Ray, offset_ray_origin_unit};
+use strahl_accel::{Hit, Ray, offset_ray_origin_unit4};
 use strahl_scene::{LightKind, Lightsource, Phong, Scene};
 
 use crate::lanes::{F4, M4, V3, WIDTH};
@@ -48,13 +49,6 @@ impl Column3 {
         v.x.write_to_slice(&mut self.x[i..]);
         v.y.write_to_slice(&mut self.y[i..]);
         v.z.write_to_slice(&mut self.z[i..]);
-    }
-
-    /// Lane group `i..i + WIDTH`, each component a slice of `WIDTH`
-    /// (one bounds check per component for the group's lanes).
-    #[inline(always)]
-    fn group_mut(&mut self, i: usize) -> (&mut [f32], &mut [f32], &mut [f32]) {
-        (&mut self.x[i..i + WIDTH], &mut self.y[i..i + WIDTH], &mut self.z[i..i + WIDTH])
     }
 
     #[inline(always)]
@@ -300,15 +294,13 @@ impl HitColumns {
             n_dot_l.write_to_slice(&mut out.n_dot_l[i..]);
             r_dot_a.write_to_slice(&mut out.r_dot_a[i..]);
             f_att.write_to_slice(&mut out.f_att[i..]);
+            let [x, y, z] = offset_ray_origin_unit4([p.x, p.y, p.z], [side.x, side.y, side.z]);
+            let origin = V3 { x, y, z };
+            out.origin.store(i, origin);
+            out.direction.store(i, if finite_light { target.sub(origin) } else { l });
             let candidates = &mut out.candidate[i..i + WIDTH];
-            let (ox, oy, oz) = out.origin.group_mut(i);
-            let (dx, dy, dz) = out.direction.group_mut(i);
-            for k in 0..WIDTH {
-                candidates[k] = candidate.test(k);
-                let origin = offset_ray_origin_unit(p.lane(k), side.lane(k));
-                (ox[k], oy[k], oz[k]) = (origin.x, origin.y, origin.z);
-                let direction = if finite_light { target.lane(k) - origin } else { l.lane(k) };
-                (dx[k], dy[k], dz[k]) = (direction.x, direction.y, direction.z);
+            for (k, flag) in candidates.iter_mut().enumerate() {
+                *flag = candidate.test(k);
             }
             F4::splat(if finite_light { 1.0 } else { f32::INFINITY }).write_to_slice(&mut out.t_max[i..]);
         }

@@ -159,6 +159,9 @@ impl Renderer<'_> {
         sc.pixel_passes.resize(c, 0.0);
         let total = out.pixels.len() * spp;
         let mut pixel = PixelSum::default();
+        // The pixel being summed and its samples still to come (counted
+        // down: no division per sample).
+        let (mut i, mut left) = (0, spp);
         for start in (0..total).step_by(CHUNK_RAYS) {
             let end = (start + CHUNK_RAYS).min(total);
             self.camera_rays(j, start, end, &mut sc.rays);
@@ -170,7 +173,7 @@ impl Renderer<'_> {
             }
 
             let mut next = 0;
-            for (k, hit) in (start..end).zip(&sc.hits) {
+            for hit in &sc.hits {
                 if hit.is_some() {
                     let (triangle, w) = sc.columns.triangle(next);
                     let instance = if GENERAL { sc.columns.instance(next) } else { None };
@@ -194,11 +197,12 @@ impl Renderer<'_> {
                 } else {
                     pixel.add(self.settings.background, false);
                 }
-                if k % spp == spp - 1 {
-                    let i = k / spp;
+                left -= 1;
+                if left == 0 {
                     out.pixels[i] = pixel.average(spp);
                     pixel = PixelSum::default();
                     average_into(&mut out.passes[i * c..(i + 1) * c], &mut sc.pixel_passes, spp);
+                    (i, left) = (i + 1, spp);
                 }
             }
         }
