@@ -423,7 +423,9 @@ impl<'a> Renderer<'a> {
     }
 
     /// The Phong coefficients of triangle `t` of `tris` at barycentrics `w`.
-    #[inline]
+    /// (Always inlined: the row renderer's CPU-specific entry compiles it
+    /// for that CPU.)
+    #[inline(always)]
     pub(crate) fn phong_of(&self, tris: &Triangles, t: usize, w: Vec3) -> Phong {
         let material = &self.scene.materials()[tris.material_ids[t] as usize];
         let vertex_color = match tris.colors.get(t) {
