@@ -14,7 +14,7 @@ use strahl_scene::{LightKind, Lightsource, Phong, Scene};
 
 use crate::lanes::{F4, M4, V3, WIDTH};
 use crate::lighting::LightSample;
-use crate::render::{Surface, WorldPoint, barycentric, facing, triangles_of, world_point};
+use crate::render::{Surface, WorldPoint, barycentric, facing, scratch, triangles_of, world_point};
 
 /// A column of vectors: x, y and z apart, padded to whole lane groups.
 #[derive(Default)]
@@ -25,11 +25,11 @@ pub(crate) struct Column3 {
 }
 
 impl Column3 {
-    /// Exactly `n` entries (all zero), for the lane loops to overwrite.
-    fn set_len(&mut self, n: usize) {
+    /// At least `n` entries (stale ones kept), for the lane loops to
+    /// overwrite.
+    fn reserve_len(&mut self, n: usize) {
         for c in [&mut self.x, &mut self.y, &mut self.z] {
-            c.clear();
-            c.resize(n, 0.0);
+            scratch(c, n, 0.0);
         }
     }
 
@@ -106,7 +106,8 @@ fn gather(v: &[Vec3]) -> V3 {
 
 /// A chunk's hits, in ray order, and the frames the lane loops compute for
 /// them. Columns are padded to whole lane groups (with copies of the last
-/// hit); the padding's results are never read.
+/// hit); the padding's results are never read. The buffers only grow:
+/// entries past the padded length are stale, and nothing reads them.
 #[derive(Default)]
 pub(crate) struct HitColumns {
     len: usize,
@@ -128,6 +129,12 @@ impl HitColumns {
     pub(crate) fn bytes(n: usize) -> usize {
         let n = n.next_multiple_of(WIDTH);
         n * (size_of::<Hit>() + size_of::<Option<u32>>() + size_of::<Vec3>()) + 4 * Column3::bytes(n)
+    }
+
+    /// How many hits the chunk has.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.len
     }
 
     /// The `i`-th hit's triangle and barycentrics.
@@ -163,23 +170,28 @@ impl HitColumns {
     /// `instances` gives each ray's instance (empty: none has one).
     #[inline(always)]
     pub fn fill(&mut self, scene: &Scene, rays: &[Ray], hits: &[Option<Hit>], instances: &[Option<u32>]) {
-        self.hits.clear();
-        self.instances.clear();
-        self.directions.clear();
+        let bound = rays.len().next_multiple_of(WIDTH);
+        let none = Hit { triangle: 0, t: 0.0, u: 0.0, v: 0.0 };
+        let out = scratch(&mut self.hits, bound, none);
+        let directions = scratch(&mut self.directions, bound, Vec3::ZERO);
+        let mut n = 0;
         for (ray, hit) in rays.iter().zip(hits) {
             if let Some(hit) = hit {
-                self.hits.push(*hit);
-                self.directions.push(ray.direction);
+                out[n] = *hit;
+                directions[n] = ray.direction;
+                n += 1;
             }
         }
+        self.len = n;
+        let padded = n.next_multiple_of(WIDTH);
+        if n > 0 {
+            let (hit, direction) = (out[n - 1], directions[n - 1]);
+            out[n..padded].fill(hit);
+            directions[n..padded].fill(direction);
+        }
+        self.instances.clear();
         if !instances.is_empty() {
             self.instances.extend(instances.iter().zip(hits).filter(|(_, h)| h.is_some()).map(|(&i, _)| i));
-        }
-        self.len = self.hits.len();
-        let padded = self.len.next_multiple_of(WIDTH);
-        if let (Some(&hit), Some(&direction)) = (self.hits.last(), self.directions.last()) {
-            self.hits.resize(padded, hit);
-            self.directions.resize(padded, direction);
             if let Some(&instance) = self.instances.last() {
                 self.instances.resize(padded, instance);
             }
@@ -194,11 +206,11 @@ impl HitColumns {
     fn frames(&mut self, scene: &Scene, padded: usize) {
         let instanced = !self.instances.is_empty();
         for c in [&mut self.p, &mut self.geometric, &mut self.n, &mut self.a] {
-            c.set_len(padded);
+            c.reserve_len(padded);
         }
         let tris = scene.triangles();
         for (g, (hits, directions)) in
-            self.hits.chunks_exact(WIDTH).zip(self.directions.chunks_exact(WIDTH)).enumerate()
+            self.hits[..padded].chunks_exact(WIDTH).zip(self.directions[..padded].chunks_exact(WIDTH)).enumerate()
         {
             let i = g * WIDTH;
             if instanced && self.instances[i..i + WIDTH].iter().any(Option::is_some) {
@@ -250,8 +262,10 @@ impl HitColumns {
     #[inline(always)]
     pub fn light(&self, light: &Lightsource, out: &mut LightColumns) {
         let padded = self.len.next_multiple_of(WIDTH);
-        out.set_len(padded);
+        out.reserve_len(padded);
         if light.diffuse == Vec3::ZERO && light.specular == Vec3::ZERO {
+            // No hit is a candidate (and no other column is read).
+            out.candidate[..padded].fill(false);
             return;
         }
         let (c0, c1, c2) = (F4::splat(light.const_att), F4::splat(light.lin_att), F4::splat(light.quad_att));
@@ -331,15 +345,15 @@ impl LightColumns {
         n * (size_of::<bool>() + 5 * size_of::<f32>()) + 3 * Column3::bytes(n)
     }
 
-    fn set_len(&mut self, n: usize) {
-        self.candidate.clear();
-        self.candidate.resize(n, false);
+    /// At least `n` entries in every column (stale ones kept, for the lane
+    /// loop to overwrite).
+    fn reserve_len(&mut self, n: usize) {
+        scratch(&mut self.candidate, n, false);
         for c in [&mut self.distance, &mut self.n_dot_l, &mut self.r_dot_a, &mut self.f_att, &mut self.t_max] {
-            c.clear();
-            c.resize(n, 0.0);
+            scratch(c, n, 0.0);
         }
         for c in [&mut self.l, &mut self.origin, &mut self.direction] {
-            c.set_len(n);
+            c.reserve_len(n);
         }
     }
 

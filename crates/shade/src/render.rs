@@ -29,6 +29,19 @@ use crate::{CameraRays, Film, Prepared, RenderRequest, RenderSettings, RowPath, 
 /// Camera rays traced per batch: bounds the per-thread scratch.
 pub(crate) const CHUNK_RAYS: usize = 256;
 
+/// The first `n` entries of scratch buffer `v`, grown with `fill` where it
+/// is shorter. Entries already there keep their stale values: the callers
+/// write every entry they later read, by index with a count of their own
+/// (no `push`, whose length goes through memory on every call, and no
+/// clearing per chunk).
+#[inline(always)]
+pub(crate) fn scratch<T: Copy>(v: &mut Vec<T>, n: usize, fill: T) -> &mut [T] {
+    if v.len() < n {
+        v.resize(n, fill);
+    }
+    &mut v[..n]
+}
+
 /// How many rays a render traced.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RayCounts {

@@ -16,7 +16,7 @@ use strahl_scene::Phong;
 
 use crate::hit_columns::{HitColumns, LightColumns};
 use crate::lighting::{has_shape, phong_terms_given, shape_factor};
-use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, add_scaled, average_into, modulate};
+use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, add_scaled, average_into, modulate, scratch};
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows
 /// past [`CHUNK_RAYS`] entries (times the pass channels, for the passes).
@@ -50,13 +50,14 @@ pub(crate) struct RowScratch {
     pixel_passes: Vec<f32>,
 }
 
-impl RowScratch {
-    /// Whether hit `i` is lit (its material is not unlit).
-    #[inline(always)]
-    fn is_lit(&self, i: usize) -> bool {
-        self.lit.get(i).copied().unwrap_or(true)
-    }
+/// Whether hit `i` is lit (its material is not unlit), given the chunk's
+/// `lit` flags (empty: every hit is).
+#[inline(always)]
+fn is_lit(lit: &[bool], i: usize) -> bool {
+    lit.get(i).copied().unwrap_or(true)
+}
 
+impl RowScratch {
     /// Bytes held at the bound, with `pass_channels` pass channels.
     pub(crate) fn bytes(pass_channels: usize) -> u64 {
         (CHUNK_RAYS
@@ -177,7 +178,7 @@ impl Renderer<'_> {
                 if hit.is_some() {
                     let (triangle, w) = sc.columns.triangle(next);
                     let instance = if GENERAL { sc.columns.instance(next) } else { None };
-                    let (color, lit) = (sc.colors[next], !GENERAL || sc.is_lit(next));
+                    let (color, lit) = (sc.colors[next], !GENERAL || is_lit(&sc.lit, next));
                     if c == 0 {
                         let color = if lit { self.finished_color(instance, triangle, w, color) } else { color };
                         pixel.add(color, true);
@@ -233,9 +234,10 @@ impl Renderer<'_> {
     #[inline(always)]
     fn begin_hits<const GENERAL: bool>(&self, sc: &mut RowScratch) {
         let c = self.layout.channel_count();
-        sc.phong.clear();
+        let n = sc.columns.len();
+        let black = Phong { ambient: Vec3::ZERO, diffuse: Vec3::ZERO, specular: Vec3::ZERO, shininess: 0.0 };
+        let (phongs, colors) = (scratch(&mut sc.phong, n, black), scratch(&mut sc.colors, n, Vec3::ZERO));
         sc.lit.clear();
-        sc.colors.clear();
         sc.passes.clear();
         for (i, ray) in sc.rays.iter().zip(&sc.hits).filter(|(_, hit)| hit.is_some()).map(|(r, _)| r).enumerate() {
             let (triangle, w) = sc.columns.triangle(i);
@@ -253,8 +255,8 @@ impl Renderer<'_> {
                     passes.ambient(color);
                 }
             }
-            sc.colors.push(color);
-            sc.phong.push(phong);
+            colors[i] = color;
+            phongs[i] = phong;
             if GENERAL && self.has_unlit {
                 sc.lit.push(unlit.is_none());
             }
@@ -267,15 +269,19 @@ impl Renderer<'_> {
     fn add_light<const GENERAL: bool>(&self, sc: &mut RowScratch, index: usize, shadow_rays: &mut u64, bundles: bool) {
         let c = self.layout.channel_count();
         let light = &self.scene.lights()[index];
-        sc.shadow.clear();
-        sc.t_max.clear();
-        sc.terms.clear();
+        let n = sc.columns.len();
         sc.pass_terms.clear();
         sc.columns.light(light, &mut sc.light);
         let shaped = has_shape(light);
-        let lc = sc.light.first(sc.phong.len());
-        for (i, phong) in sc.phong.iter().enumerate() {
-            if !lc.candidate[i] || (GENERAL && !sc.is_lit(i)) {
+        let lc = sc.light.first(n);
+        let nowhere = Ray { origin: Vec3::ZERO, direction: Vec3::ZERO };
+        let shadow = scratch(&mut sc.shadow, n, nowhere);
+        let t_max = scratch(&mut sc.t_max, n, 0.0);
+        let terms = scratch(&mut sc.terms, n, (Vec3::ZERO, 0));
+        // The shadow rays (and their limits and terms) written so far.
+        let mut m = 0;
+        for (i, phong) in sc.phong[..n].iter().enumerate() {
+            if !lc.candidate[i] || (GENERAL && !is_lit(&sc.lit, i)) {
                 continue;
             }
             let (sample, shadow_ray) = lc.sample(i);
@@ -283,23 +289,25 @@ impl Renderer<'_> {
             if f == 0.0 {
                 continue;
             }
-            sc.shadow.push(shadow_ray);
-            sc.t_max.push(lc.t_max[i]);
-            sc.terms.push((f * phong_terms_given(lc.n_dot_l[i], lc.r_dot_a[i], light, phong), i as u32));
+            shadow[m] = shadow_ray;
+            t_max[m] = lc.t_max[i];
+            terms[m] = (f * phong_terms_given(lc.n_dot_l[i], lc.r_dot_a[i], light, phong), i as u32);
             if c > 0 {
                 sc.pass_terms.push((sample.l, f));
             }
+            m += 1;
         }
-        *shadow_rays += sc.shadow.len() as u64;
-        sc.blocked.resize(sc.shadow.len(), false);
+        let (shadow, t_max, terms) = (&shadow[..m], &t_max[..m], &terms[..m]);
+        *shadow_rays += m as u64;
+        let blocked = scratch(&mut sc.blocked, m, false);
         if bundles && !(GENERAL && self.bvh.has_instances()) {
-            self.bvh.world().occluded_coherent(&sc.shadow, &sc.t_max, &mut sc.blocked);
+            self.bvh.world().occluded_coherent(shadow, t_max, blocked);
         } else {
-            for ((ray, &t_max), blocked) in sc.shadow.iter().zip(&sc.t_max).zip(&mut sc.blocked) {
+            for ((ray, &t_max), blocked) in shadow.iter().zip(t_max).zip(blocked.iter_mut()) {
                 *blocked = self.bvh.occluded(ray, t_max);
             }
         }
-        for (k, (&(color, i), &blocked)) in sc.terms.iter().zip(&sc.blocked).enumerate() {
+        for (k, (&(color, i), &blocked)) in terms.iter().zip(&*blocked).enumerate() {
             let i = i as usize;
             if !blocked {
                 sc.colors[i] += color;
