@@ -29,12 +29,18 @@ pub(crate) struct PixelSampler {
     spp: u32,
     rows: u32,
     cols: u32,
+    /// 1 / cols and 1 / rows where both are powers of two: then a multiply
+    /// gives the divide's bits (both round the same real number), at a
+    /// fraction of its cost.
+    inverse: Option<(f32, f32)>,
 }
 
 impl PixelSampler {
     pub fn new(spp: u32) -> Self {
         let (rows, cols) = if spp <= 1 { (1, 1) } else { strata(spp) };
-        PixelSampler { spp, rows, cols }
+        let inverse =
+            (rows.is_power_of_two() && cols.is_power_of_two()).then(|| (1.0 / cols as f32, 1.0 / rows as f32));
+        PixelSampler { spp, rows, cols, inverse }
     }
 
     /// Offset (u, v) ∈ [0, 1)² of sample `s` of pixel (i, j).
@@ -52,8 +58,11 @@ impl PixelSampler {
         }
         let mut rng = PixelRng::new(i, j);
         rng.skip(2 * s as u64);
-        let u = (cx as f32 + rng.next_f32()) / self.cols as f32;
-        let v = (cy as f32 + rng.next_f32()) / self.rows as f32;
+        let (x, y) = (cx as f32 + rng.next_f32(), cy as f32 + rng.next_f32());
+        let (u, v) = match self.inverse {
+            Some((over_cols, over_rows)) => (x * over_cols, y * over_rows),
+            None => (x / self.cols as f32, y / self.rows as f32),
+        };
         (u.min(ONE_BELOW_ONE), v.min(ONE_BELOW_ONE))
     }
 
@@ -161,14 +170,18 @@ mod tests {
 
     #[test]
     fn one_sample_at_a_time_equals_the_sequence() {
-        for spp in [0, 1, 2, 3, 16, 17, 4096] {
+        // Powers of two (the sampler multiplies by 1 / cols) and not (it
+        // divides), against `pixel_samples`, which always divides.
+        for spp in [0, 1, 2, 3, 4, 8, 16, 17, 32, 64, 4096] {
             let sampler = PixelSampler::new(spp);
-            let mut s = 0;
-            pixel_samples(77, 5, spp, |u, v| {
-                let (a, b) = sampler.offset(77, 5, s);
-                assert_eq!((a.to_bits(), b.to_bits()), (u.to_bits(), v.to_bits()), "spp {spp} sample {s}");
-                s += 1;
-            });
+            for (i, j) in [(77, 5), (0, 0), (1919, 1079), (123_456, 7)] {
+                let mut s = 0;
+                pixel_samples(i, j, spp, |u, v| {
+                    let (a, b) = sampler.offset(i, j, s);
+                    assert_eq!((a.to_bits(), b.to_bits()), (u.to_bits(), v.to_bits()), "spp {spp} sample {s}");
+                    s += 1;
+                });
+            }
         }
     }
 

@@ -96,7 +96,6 @@ fn fill_tf(p: &mut PacketPrep<WIDTH>, rays: &[Ray], corners: (Vec3, Vec3)) -> Re
     let flip = _mm256_cmp_ps::<_CMP_LT_OQ>(dkz, zero);
     let dkx = _mm256_blendv_ps(dkx0, dky0, flip);
     let dky = _mm256_blendv_ps(dky0, dkx0, flip);
-    let shear = [_mm256_div_ps(dkx, dkz), _mm256_div_ps(dky, dkz), _mm256_div_ps(_mm256_set1_ps(1.0), dkz)];
 
     // Box-test terms (see `RayPrep::new` and `node.rs`).
     let max_abs = _mm256_max_ps(ax, _mm256_max_ps(ay, az));
@@ -120,6 +119,10 @@ fn fill_tf(p: &mut PacketPrep<WIDTH>, rays: &[Ray], corners: (Vec3, Vec3)) -> Re
         lo[a] = _mm256_sub_ps(neg_m, slack);
         hi[a] = _mm256_add_ps(neg_m, slack);
     }
+
+    // 1 / d[kz] is `inv` of axis kz: |d[kz]| is the largest component, so
+    // the tiny clamp never applies there, and the division is the same.
+    let shear = [_mm256_div_ps(dkx, dkz), _mm256_div_ps(dky, dkz), pick(inv[0], inv[1], inv[2])];
 
     // Packets need every term well inside f32 (see `TERM_LIMIT`).
     let limit = _mm256_set1_ps(TERM_LIMIT);
