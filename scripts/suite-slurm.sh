@@ -241,8 +241,13 @@ note "ok: a cancelled frame leaves nothing, and --skip-existing completes the se
 # ----------------------------------------- 5. tasks past their limits
 mkdir "$W/oom" "$W/late_tile" "$W/late_frame" "$W/late_one"
 # Memory: a 4000×3000 band's film alone is 96 MB, far above --mem=32M.
-BIG=(--width 4000 --height 3000 --spp 2 --threads 1 --quiet)
-if timeout 300 "$STRAHL" farm slurm "$SPHERES" "${BIG[@]}" -o "$W/oom/big.exr" --tiles 2 --sbatch-arg=--mem=32M \
+# Slurm polls memory once a second, so the kill lands up to a second after
+# the film grows past the limit. A SIGKILL during the final write cannot be
+# cleaned up (its hidden temporary stays), so the render gets work enough
+# (16 spp: seconds per band) that the kill always lands mid-render, the case
+# checked here; at 2 spp a band took about a second, and the race was lost.
+OOM=(--width 4000 --height 3000 --spp 16 --threads 1 --quiet)
+if timeout 300 "$STRAHL" farm slurm "$SPHERES" "${OOM[@]}" -o "$W/oom/big.exr" --tiles 2 --sbatch-arg=--mem=32M \
   --submit --wait >"$W/oom.out" 2>"$W/oom.out.err"; then
   fail "farm --wait succeeded although both tiles were over --mem=32M"
 fi
@@ -254,7 +259,7 @@ note "farm --wait said: $said"
 left=$(ls -A "$W/oom")
 if grep -q '\.tile-\|^big\.exr$' <<<"$left"; then fail "a task killed for its memory left an image: $left"; fi
 no_temporaries "$W/oom"
-"$STRAHL" render "$SPHERES" "${BIG[@]}" -o "$W/oom_single.exr"
+"$STRAHL" render "$SPHERES" "${OOM[@]}" -o "$W/oom_single.exr"
 again=$(sbatch --parsable --array=0,1 --mem=1G "$W/oom/big.sbatch")
 # (The --sbatch-args are the merge script's too: it needs the memory as well.)
 sbatch --parsable --wait --mem=1G --dependency="afterok:$again" "$W/oom/big.merge.sbatch" >/dev/null ||

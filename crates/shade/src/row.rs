@@ -20,6 +20,8 @@ use crate::render::{CHUNK_RAYS, PixelSum, Renderer, RowOut, add_scaled, average_
 
 /// A thread's buffers for one chunk, reused from chunk to chunk; none grows
 /// past [`CHUNK_RAYS`] entries (times the pass channels, for the passes).
+/// Most only grow (`render::scratch`): a chunk writes its entries by index
+/// up to its own counts, and what lies past them is stale and never read.
 #[derive(Default)]
 pub(crate) struct RowScratch {
     rays: Vec<Ray>,
