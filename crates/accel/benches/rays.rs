@@ -250,12 +250,12 @@ impl Accel {
         match self {
             Accel::StrahlPackets(b) if shadow => {
                 let mut out = vec![false; rays.len()];
-                b.occluded_coherent(rays, &vec![1.0; rays.len()], &mut out);
+                b.occluded_coherent(rays, 1, &vec![1.0; rays.len()], &mut out);
                 out.iter().filter(|&&x| x).count()
             }
             Accel::StrahlPackets(b) => {
                 let mut out = vec![None; rays.len()];
-                b.closest_hits_coherent(rays, f32::INFINITY, &mut out);
+                b.closest_hits_coherent(rays, 1, f32::INFINITY, &mut out);
                 out.iter().filter(|h| h.is_some()).count()
             }
             _ => rays.iter().filter(|r| if shadow { self.blocked(r) } else { self.hit(r) }).count(),

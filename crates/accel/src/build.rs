@@ -125,6 +125,7 @@ impl Bvh {
             kernel: Kernel::detect(),
             #[cfg(target_arch = "x86_64")]
             wide: crate::packet::Avx512::detect(),
+            narrow: false,
             input_triangles: triangles.len(),
             triangles: valid.len(),
             references: 0,

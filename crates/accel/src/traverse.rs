@@ -68,10 +68,20 @@ pub(crate) fn nearer(t: f32, slot: usize, best: &Option<(usize, LaneHit)>) -> bo
 }
 
 /// The `t_max` to give a block test so that a hit at exactly the current
-/// best `t` is still reported (its slot may be lower).
+/// best `t` is still reported (its slot may be lower). Where there is a
+/// best hit, `t_max` is its `t`.
 #[inline(always)]
 pub(crate) fn block_limit(t_max: f32, best: &Option<(usize, LaneHit)>) -> f32 {
-    if best.is_some() { t_max.next_up() } else { t_max }
+    if best.is_some() { above_hit(t_max) } else { t_max }
+}
+
+/// The next float above a hit's `t`: `t.next_up()` for the only values a
+/// hit has (positive and finite, `0 < t < t_max`), without its checks
+/// for the others (it runs at every hit of a packet).
+#[inline(always)]
+pub(crate) fn above_hit(t: f32) -> f32 {
+    debug_assert!(t > 0.0 && t.is_finite(), "a hit's t is positive and finite: {t}");
+    f32::from_bits(t.to_bits() + 1)
 }
 
 /// The parts of a BVH the traversal reads.
@@ -449,4 +459,21 @@ pub(crate) fn occluded_filtered<K: Kernel>(
         Some(t)
     });
     hit
+}
+
+#[cfg(test)]
+mod tests {
+    /// `above_hit` is `next_up` for every positive finite float: random
+    /// bit patterns, and the ends (the smallest subnormal, the last
+    /// subnormal, the smallest normal, the largest finite, which goes to
+    /// infinity).
+    #[test]
+    fn above_hit_is_next_up_for_hits() {
+        let mut rng = fastrand::Rng::with_seed(5);
+        let ends = [f32::from_bits(1), f32::from_bits(0x007f_ffff), f32::MIN_POSITIVE, f32::MAX, 1.0];
+        let random = (0..100_000).map(|_| f32::from_bits(rng.u32(1..f32::INFINITY.to_bits())));
+        for t in ends.into_iter().chain(random) {
+            assert_eq!(super::above_hit(t).to_bits(), t.next_up().to_bits(), "{t:e}");
+        }
+    }
 }

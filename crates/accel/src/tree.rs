@@ -68,10 +68,13 @@ pub struct Bvh {
     #[cfg(test)]
     pub(crate) force_deep_stack: bool,
     pub(crate) kernel: Kernel,
-    /// The 16-ray packet kernel, where the CPU has AVX-512 (packets are 8
-    /// rays wide otherwise).
+    /// The 16-ray packet kernel, where the CPU has AVX-512 (else 16-ray
+    /// packets go through AVX2 in two 8-lane halves).
     #[cfg(target_arch = "x86_64")]
     pub(crate) wide: Option<crate::packet::Avx512>,
+    /// Packets of 8 rays (one AVX2 register) instead of 16; for tests and
+    /// benchmarks.
+    pub(crate) narrow: bool,
     pub(crate) input_triangles: usize,
     pub(crate) triangles: usize,
     pub(crate) references: usize,
@@ -122,14 +125,15 @@ impl Bvh {
         self.force_narrow_packets();
     }
 
-    /// Traces packets of 8 rays even where the CPU has AVX-512 (the same
-    /// answers); for tests and benchmarks.
+    /// Traces packets of 8 rays instead of 16 (the same answers); for tests
+    /// and benchmarks.
     #[doc(hidden)]
     pub fn force_narrow_packets(&mut self) {
         #[cfg(target_arch = "x86_64")]
         {
             self.wide = None;
         }
+        self.narrow = true;
     }
 
     /// Tests: run queries on the per-thread stack path with exactly `need`

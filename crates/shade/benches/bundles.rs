@@ -1,9 +1,10 @@
 //! Traversal alone, on the bench scene's own camera samples: packets of a
 //! pixel's samples (`Bvh::closest_hits_coherent`, `occluded_coherent`)
 //! against the single-ray walks (`closest_hits`' interleaved pairs, and
-//! `occluded` ray by ray), on one thread, in rays per second. Where the
-//! CPU has AVX-512 (16-ray packets), the 8-ray AVX2 packets are timed too,
-//! alternating with them.
+//! `occluded` ray by ray), on one thread, in rays per second. Packets of
+//! 16 rays (AVX-512, or two AVX2 halves) and of 8 (AVX2) are timed
+//! alternately; the ratio is the width the renderer takes for that sample
+//! count (`Bvh::packet_width`) against single rays.
 //!
 //! `cargo bench --bench bundles` (release). The scene is
 //! `target/bench/dragon.glb` (`python3 bench/make_scene.py` writes it) or
@@ -60,22 +61,19 @@ fn main() {
         _ => BuildQuality::Balanced,
     };
     let bvh = Bvh::build_with(scene.positions(), quality);
-    // The same tree with 8-ray packets, where `bvh` takes 16.
-    let narrow = (bvh.packet_width() != 8).then(|| {
+    // The same tree with 8-ray packets, where `bvh` takes 16 for groups of
+    // 16 rays.
+    let narrow = (bvh.packet_width(16) != 8).then(|| {
         let mut b = Bvh::build_with(scene.positions(), quality);
         b.force_narrow_packets();
         b
     });
-    let width = bvh.packet_width();
     let camera = CameraRays::new(scene.active_camera(), WIDTH, HEIGHT);
     let light = scene.lights().first().expect("the bench scene has a light");
-    println!(
-        "bundles: {} triangles ({quality:?} build), packets of {width}, medians of {runs} runs, one thread",
-        scene.positions().len()
-    );
+    println!("bundles: {} triangles ({quality:?} build), medians of {runs} runs, one thread", scene.positions().len());
     println!(
         "{:>4} {:>8} | {:>12} {:>12} {:>12} {:>7} | {:>12} {:>12} {:>12} {:>7}",
-        "spp", "rays", "closest pkt", "closest 8", "closest 1", "ratio", "shadow pkt", "shadow 8", "shadow 1", "ratio"
+        "spp", "rays", "closest 16", "closest 8", "closest 1", "ratio", "shadow 16", "shadow 8", "shadow 1", "ratio"
     );
     for (spp, row_step) in [(1u32, 1u32), (16, 4)] {
         let mut rays = Vec::new();
@@ -96,14 +94,14 @@ fn main() {
         for _ in 0..runs {
             closest_packet.push(time(1, || {
                 for (r, o) in rays.chunks(CHUNK).zip(packet.chunks_mut(CHUNK)) {
-                    bvh.closest_hits_coherent(r, f32::INFINITY, o);
+                    bvh.closest_hits_coherent(r, 16, f32::INFINITY, o);
                 }
             }));
             assert!(single == packet, "packet hits differ from single-ray hits");
             if let Some(b) = &narrow {
                 closest_narrow.push(time(1, || {
                     for (r, o) in rays.chunks(CHUNK).zip(packet.chunks_mut(CHUNK)) {
-                        b.closest_hits_coherent(r, f32::INFINITY, o);
+                        b.closest_hits_coherent(r, 16, f32::INFINITY, o);
                     }
                 }));
                 assert!(single == packet, "8-ray packet hits differ from single-ray hits");
@@ -143,7 +141,7 @@ fn main() {
                     for ((r, t), o) in
                         shadow.chunks(CHUNK).zip(limits.chunks(CHUNK)).zip(blocked_packet.chunks_mut(CHUNK))
                     {
-                        b.occluded_coherent(r, t, o);
+                        b.occluded_coherent(r, 16, t, o);
                     }
                 }));
                 assert!(blocked_single == blocked_packet, "packet shadow answers differ from single-ray ones");
@@ -151,18 +149,22 @@ fn main() {
         }
         let (closest_packet, shadow_packet) = (median(closest_packet), median(shadow_packet));
         let m = |n: usize, s: f64| n as f64 / s / 1e6;
-        let narrow_rate = |n: usize, v: Vec<f64>| if v.is_empty() { f64::NAN } else { m(n, median(v)) };
+        let narrow_rate = |n: usize, v: &[f64]| if v.is_empty() { f64::NAN } else { m(n, median(v.to_vec())) };
+        // The renderer's width for this sample count.
+        let taken = |wide: f64, narrow: &[f64]| {
+            if bvh.packet_width(spp as usize) == 8 && !narrow.is_empty() { median(narrow.to_vec()) } else { wide }
+        };
         let (n, ns) = (rays.len(), shadow.len());
         println!(
             "{spp:>4} {n:>8} | {:>8.2} M/s {:>8.2} M/s {:>8.2} M/s {:>6.2}x | {:>8.2} M/s {:>8.2} M/s {:>8.2} M/s {:>6.2}x",
             m(n, closest_packet),
-            narrow_rate(n, closest_narrow),
+            narrow_rate(n, &closest_narrow),
             m(n, closest_single),
-            closest_single / closest_packet,
+            closest_single / taken(closest_packet, &closest_narrow),
             m(ns, shadow_packet),
-            narrow_rate(ns, shadow_narrow),
+            narrow_rate(ns, &shadow_narrow),
             m(ns, shadow_single),
-            shadow_single / shadow_packet,
+            shadow_single / taken(shadow_packet, &shadow_narrow),
         );
     }
 }

@@ -225,7 +225,7 @@ impl Renderer<'_> {
             }
             sc.instances.extend(sc.scene_hits.iter().map(|f| f.and_then(|f| f.instance)));
         } else if bundles {
-            self.bvh.world().closest_hits_coherent(&sc.rays, f32::INFINITY, &mut sc.hits);
+            self.bvh.world().closest_hits_coherent(&sc.rays, self.spp(), f32::INFINITY, &mut sc.hits);
         } else {
             self.bvh.world().closest_hits(&sc.rays, f32::INFINITY, &mut sc.hits);
         }
@@ -303,7 +303,7 @@ impl Renderer<'_> {
         *shadow_rays += m as u64;
         let blocked = scratch(&mut sc.blocked, m, false);
         if bundles && !(GENERAL && self.bvh.has_instances()) {
-            self.bvh.world().occluded_coherent(shadow, t_max, blocked);
+            self.bvh.world().occluded_coherent(shadow, self.spp(), t_max, blocked);
         } else {
             for ((ray, &t_max), blocked) in shadow.iter().zip(t_max).zip(blocked.iter_mut()) {
                 *blocked = self.bvh.occluded(ray, t_max);

@@ -19,7 +19,7 @@ use super::prep::{Lanes, PacketPrep};
 use super::{Entry, PacketKernel};
 use crate::layout::LANES;
 use crate::node::T_SLACK;
-use crate::traverse::{Stack, TMAX_GROW, Tree, block_limit, closest_below, nearer};
+use crate::traverse::{Stack, TMAX_GROW, Tree, above_hit, block_limit, closest_below, nearer};
 use crate::watertight::LaneHit;
 
 #[inline(always)]
@@ -32,10 +32,11 @@ pub(crate) fn closest_packet<const W: usize, K: PacketKernel<W>>(
     single: &mut Stack,
 ) -> [Option<(usize, LaneHit)>; W] {
     let mut best: [Option<(usize, LaneHit)>; W] = [None; W];
-    // Per ray: the current limit (its best t, or the query's t_max) and
-    // the box tests' enlarged limit.
+    // Per ray: the current limit (its best t, or the query's t_max), the
+    // box tests' enlarged limit and the triangle tests' limit.
     let mut limit = [t_max; W];
     let mut grown = Lanes([t_max * TMAX_GROW; W]);
+    let mut lim = Lanes([t_max; W]);
     if tree.nodes.is_empty() || p.valid == 0 {
         return best;
     }
@@ -51,6 +52,7 @@ pub(crate) fn closest_packet<const W: usize, K: PacketKernel<W>>(
             if let Some((_, h)) = best[r] {
                 limit[r] = h.t;
                 grown.0[r] = h.t * TMAX_GROW;
+                lim.0[r] = block_limit(h.t, &best[r]);
             }
             continue;
         }
@@ -73,7 +75,6 @@ pub(crate) fn closest_packet<const W: usize, K: PacketKernel<W>>(
             }
         });
         if slots != 0 {
-            let mut lim = Lanes(std::array::from_fn(|r| block_limit(limit[r], &best[r])));
             for_each_slot(slots, |s| {
                 let slot = node.slot_base as usize + s;
                 let (block, lane) = (slot / LANES, slot % LANES);
@@ -84,7 +85,7 @@ pub(crate) fn closest_packet<const W: usize, K: PacketKernel<W>>(
                         best[r] = Some((slot, LaneHit { t, u: h.u.0[r], v: h.v.0[r] }));
                         limit[r] = t;
                         grown.0[r] = t * TMAX_GROW;
-                        lim.0[r] = block_limit(t, &best[r]);
+                        lim.0[r] = above_hit(t);
                     }
                 });
             });

@@ -25,11 +25,10 @@ pub(crate) fn occluded_packet<const W: usize, K: PacketKernel<W>>(
     single: &mut Stack,
 ) -> u32 {
     let mut live = 0u32;
-    for_each_bit(p.valid, |r| {
-        if t_max[r] > 0.0 {
-            live |= 1 << r;
-        }
-    });
+    for (r, &t) in t_max.iter().enumerate() {
+        live |= u32::from(t > 0.0) << r;
+    }
+    live &= p.valid;
     if tree.nodes.is_empty() || live == 0 {
         return 0;
     }

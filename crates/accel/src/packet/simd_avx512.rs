@@ -68,13 +68,9 @@ impl PacketKernel<WIDE> for Avx512 {
     }
     #[inline(always)]
     fn reaching(self, rays: u32, dist: f32, grown: &Lanes16) -> (u32, f32) {
-        // Two 8-ray halves (the largest limit is a maximum over values that
-        // are not NaN, so the halves' maxima combine in any order).
-        let (halves, _) = grown.0.as_chunks::<8>();
+        // In two 8-ray halves.
         // SAFETY: as above (AVX2 and FMA).
-        let ((lo, lo_ub), (hi, hi_ub)) =
-            unsafe { (reaching_avx2(rays & 0xff, dist, &halves[0]), reaching_avx2(rays >> 8, dist, &halves[1])) };
-        (lo | (hi << 8), lo_ub.max(hi_ub))
+        unsafe { reaching_avx2(rays, dist, grown) }
     }
     #[inline(always)]
     fn lanes(

@@ -108,7 +108,7 @@ fn check_closest(bvh: &Bvh, groups: &[(Vec<Ray>, f32)]) -> usize {
     let mut hits = 0;
     for (rays, t_max) in groups {
         let mut got = vec![None; rays.len()];
-        bvh.closest_hits_coherent(rays, *t_max, &mut got);
+        bvh.closest_hits_coherent(rays, rays.len(), *t_max, &mut got);
         for (ray, g) in rays.iter().zip(&got) {
             let want = bvh.closest_hit(ray, *t_max);
             assert_eq!(key(*g), key(want), "{ray:?} t_max {t_max}");
@@ -131,7 +131,7 @@ fn check_occluded(bvh: &Bvh, groups: &[(Vec<Ray>, f32)], rng: &mut fastrand::Rng
             })
             .collect();
         let mut got = vec![false; rays.len()];
-        bvh.occluded_coherent(rays, &limits, &mut got);
+        bvh.occluded_coherent(rays, rays.len(), &limits, &mut got);
         for ((ray, &t), &g) in rays.iter().zip(&limits).zip(&got) {
             let want = bvh.occluded(ray, t);
             assert_eq!(g, want, "{ray:?} t_max {t}");
@@ -141,8 +141,9 @@ fn check_occluded(bvh: &Bvh, groups: &[(Vec<Ray>, f32)], rng: &mut fastrand::Rng
     blocked
 }
 
-/// Every kernel this CPU has (16-ray packets where it has AVX-512, then
-/// 8-ray AVX2 packets, then the portable kernel), and the deep-stack path.
+/// Every kernel this CPU has (16-ray packets, through AVX-512 or two AVX2
+/// halves; then 8-ray AVX2 packets; then the portable kernel), and the
+/// deep-stack path.
 #[test]
 fn packets_equal_single_rays() {
     let mut rng = fastrand::Rng::with_seed(31);
@@ -156,7 +157,7 @@ fn packets_equal_single_rays() {
     for pass in 0..4 {
         if pass == 1 {
             bvh.force_narrow_packets();
-            assert_eq!(bvh.packet_width(), WIDTH);
+            assert_eq!(bvh.packet_width(WIDE), WIDTH);
         }
         if pass == 2 {
             bvh.force_portable_kernel();
@@ -251,11 +252,12 @@ fn portable_lane_and_interval_tests_agree_with_single_rays() {
 fn avx2_lane_and_interval_tests_agree_with_single_rays() {
     if let Some(k) = crate::simd_x86::Avx2::detect() {
         check_lanes::<WIDTH, _>(k);
+        check_lanes::<WIDE, _>(k);
     }
 }
 
 /// Runs only where the CPU has AVX-512F (elsewhere there is nothing to
-/// test: the 16-ray kernel is never chosen).
+/// test: the AVX-512 kernel is never chosen).
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn avx512_lane_and_interval_tests_agree_with_single_rays() {
@@ -361,6 +363,7 @@ fn check_fill<const W: usize, K: PacketKernel<W>>(k: K) {
 fn avx2_packet_fill_is_the_portable_one_bit_for_bit() {
     if let Some(k) = crate::simd_x86::Avx2::detect() {
         check_fill::<WIDTH, _>(k);
+        check_fill::<WIDE, _>(k);
     }
 }
 
@@ -436,8 +439,9 @@ fn edge_rays_take_the_exact_edge_test_portable() {
 #[test]
 fn edge_rays_take_the_exact_edge_test_avx2() {
     if let Some(k) = crate::simd_x86::Avx2::detect() {
-        let n = check_edge_rays::<WIDTH, _>(k);
-        assert!(n > 100, "only {n} lanes needed the f64 edge test: test too weak");
+        for n in [check_edge_rays::<WIDTH, _>(k), check_edge_rays::<WIDE, _>(k)] {
+            assert!(n > 100, "only {n} lanes needed the f64 edge test: test too weak");
+        }
     }
 }
 
@@ -489,6 +493,7 @@ fn check_reaching<const W: usize, K: PacketKernel<W>>(k: K) {
 fn avx2_reaching_is_the_portable_one() {
     if let Some(k) = crate::simd_x86::Avx2::detect() {
         check_reaching::<WIDTH, _>(k);
+        check_reaching::<WIDE, _>(k);
     }
 }
 
