@@ -101,7 +101,7 @@ pub use tree::{Bvh, BvhStats};
 
 /// A ray `origin + t · direction` in world space; `direction` need not be
 /// unit length (`t` is measured in multiples of it). `repr(C)`: six
-/// floats, origin first (the 16-ray packet fill gathers them).
+/// floats, origin first (the packet fills load them as such).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct Ray {

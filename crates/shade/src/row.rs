@@ -3,9 +3,10 @@
 //! together in columns light by light, each light's shadow rays (which
 //! share an end point or a direction) traced as bundles too.
 //!
-//! The bundle walks serve single-level geometry (packets of 16 coherent
-//! rays where the CPU has AVX-512, else 8); with instances, the queries go one ray at a time through both
-//! levels, and the shading is the same. Each ray gets its single-ray
+//! The bundle walks serve single-level geometry (packets of a pixel's 16
+//! samples at 16 spp and more, or of 8 rays; `Bvh::packet_width`); with
+//! instances, the queries go one ray at a time through both levels, and
+//! the shading is the same. Each ray gets its single-ray
 //! answer and each hit's color sums the terms of [`Renderer::shade`] in
 //! its order (ambient, then the lights in scene order, then texture and
 //! emission), so the pixels are the bits of the hit-by-hit path

@@ -1,12 +1,15 @@
 //! Packet traversal: up to `W` coherent rays (a pixel's samples,
 //! neighbouring pixels, shadow rays toward one light) walk the 8-wide tree
-//! together. `W` is 16 where the CPU has AVX-512F (one ray per lane of a
-//! 512-bit register), else 8 (AVX2, or the portable kernel).
+//! together. `W` is 16 or 8: 16 where the CPU has AVX-512F (one ray per
+//! lane of a 512-bit register), or AVX2 and the query says its rays come
+//! in coherent groups of 16 or more (a pixel's samples; two 8-lane AVX2
+//! halves); else 8 (AVX2, or the portable kernel). See
+//! [`Bvh::packet_width`].
 //!
 //! - `prep.rs`: the packet's rays prepared once, struct of arrays (one
 //!   lane per ray; no per-ray struct unless a ray goes on alone), with
-//!   the per-axis bounds of the interval test; `prep_x86.rs` computes all
-//!   8 lanes at once with AVX2, `simd_avx512.rs` all 16 with AVX-512.
+//!   the per-axis bounds of the interval test; `prep_x86.rs` computes 8
+//!   lanes at a time with AVX2, `simd_avx512.rs` all 16 with AVX-512.
 //! - `closest.rs`, `occluded.rs`: the two walks, generic over the kernel
 //!   and the width ([`PacketKernel`]).
 //! - `portable.rs`, `simd_x86.rs`, `simd_avx512.rs`: the packet box tests
@@ -17,7 +20,9 @@
 //!
 //! On the bench scene's 16-spp camera and shadow rays, 16-ray AVX-512
 //! packets walk about a third faster than 8-ray AVX2 packets on the same
-//! CPU (`cargo bench --bench bundles` times both); see `bench/README.md`.
+//! CPU, and 16-ray packets in two AVX2 halves 15–20 % faster on an AVX2
+//! CPU (`cargo bench --bench bundles` times both widths); see
+//! `bench/README.md`.
 //!
 //! ## Same answers as single rays
 //! Each ray's answer (closest hit `t`, triangle and barycentrics; shadow

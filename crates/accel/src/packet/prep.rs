@@ -10,7 +10,8 @@ use crate::watertight::{Lanes4, RayPrep};
 /// Rays per packet with AVX2 (one 256-bit register of `f32`) and the
 /// portable kernel.
 pub(crate) const WIDTH: usize = 8;
-/// Rays per packet with AVX-512 (one 512-bit register).
+/// Rays per packet with AVX-512 (one 512-bit register), and with AVX2 for
+/// groups of 16 coherent rays (two registers).
 pub(crate) const WIDE: usize = 16;
 
 /// `W` floats, 64-byte aligned: one per ray of a packet.

@@ -2,7 +2,8 @@
 //! single-ray AVX2 test (`simd_x86::node_avx2`: `s = e·(1/d)`, then
 //! `fma(p, 1/d, c)`, then `fma(q, s, ·)`), so a ray's lane gives the
 //! answer its single-ray test gives. The interval test has the 8 children
-//! in the lanes, the per-ray test the 8 rays.
+//! in the lanes, the per-ray test the rays, 8 at a time (packets of 8 or
+//! 16 rays).
 use std::arch::x86_64::*;
 
 use glam::Vec3;

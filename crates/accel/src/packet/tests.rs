@@ -1,6 +1,6 @@
 //! Packet answers against single-ray answers, ray by ray, for every
-//! kernel and packet width (8 rays: portable and AVX2; 16: AVX-512, and
-//! the portable code at 16 for the generic walk): random and adversarial rays (aimed at shared vertices and
+//! kernel and packet width (8 rays: portable and AVX2; 16: AVX-512, AVX2
+//! in two halves, and the portable code at 16 for the generic walk): random and adversarial rays (aimed at shared vertices and
 //! edges, grazing planes, identical rays, lanes masked off, short
 //! packets, incoherent groups), closest hits and shadow rays.
 use glam::Vec3;
