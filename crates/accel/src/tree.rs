@@ -129,10 +129,6 @@ impl Bvh {
     /// and benchmarks.
     #[doc(hidden)]
     pub fn force_narrow_packets(&mut self) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            self.wide = None;
-        }
         self.narrow = true;
     }
 

@@ -19,7 +19,7 @@ use super::prep::{Lanes, PacketPrep};
 use super::{Entry, PacketKernel};
 use crate::layout::LANES;
 use crate::node::T_SLACK;
-use crate::traverse::{Stack, TMAX_GROW, Tree, above_hit, block_limit, closest_below, nearer};
+use crate::traverse::{Stack, TMAX_GROW, Tree, above_hit, closest_below, nearer};
 use crate::watertight::LaneHit;
 
 #[inline(always)]
@@ -52,7 +52,7 @@ pub(crate) fn closest_packet<const W: usize, K: PacketKernel<W>>(
             if let Some((_, h)) = best[r] {
                 limit[r] = h.t;
                 grown.0[r] = h.t * TMAX_GROW;
-                lim.0[r] = block_limit(h.t, &best[r]);
+                lim.0[r] = above_hit(h.t);
             }
             continue;
         }

@@ -8,7 +8,7 @@ use std::arch::x86_64::*;
 
 use glam::Vec3;
 
-use super::prep::{Lanes, Lanes8, NoPacket, PacketPrep, WIDE, WIDTH};
+use super::prep::{Lanes, Lanes8, NoPacket, PacketPrep};
 use super::{Entry, PacketKernel, RayHits, closest, occluded, portable};
 use crate::Ray;
 use crate::layout::TriBlock;
@@ -18,79 +18,59 @@ use crate::traverse::{Stack, Tree};
 use crate::watertight::{LaneHit, edge_functions_f64};
 
 /// The AVX2 kernels for packets of `W` rays (8: one register per term;
-/// 16: two 8-lane halves). The walks and every test are the same code for
-/// both widths.
-macro_rules! avx2_packets {
-    ($w:expr) => {
-        impl PacketKernel<{ $w }> for Avx2 {
-            #[inline(always)]
-            fn fill(self, p: &mut PacketPrep<{ $w }>, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
-                self.fill_packet(p, rays, corners)
-            }
-            #[inline(always)]
-            fn cull(self, node: &Node, p: &PacketPrep<{ $w }>, t_max_ub: f32) -> u8 {
-                // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
-                unsafe { cull_avx2(node, p, t_max_ub) }
-            }
-            #[inline(always)]
-            fn reaching(self, rays: u32, dist: f32, grown: &Lanes<{ $w }>) -> (u32, f32) {
-                // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
-                unsafe { reaching_avx2(rays, dist, grown) }
-            }
-            #[inline(always)]
-            fn lanes(
-                self,
-                node: &Node,
-                p: &PacketPrep<{ $w }>,
-                children: u8,
-                rays: u32,
-                t_max: &Lanes<{ $w }>,
-            ) -> ([u32; 8], [f32; 8]) {
-                // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
-                unsafe { lanes_avx2(node, p, children, rays, t_max) }
-            }
-            #[inline(always)]
-            fn triangle(
-                self,
-                block: &TriBlock,
-                lane: usize,
-                p: &PacketPrep<{ $w }>,
-                rays: u32,
-                t_max: &Lanes<{ $w }>,
-            ) -> RayHits<{ $w }> {
-                if !p.shared_k {
-                    return portable::triangle(block, lane, p, rays, t_max);
-                }
-                // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
-                unsafe { triangle_avx2(block, lane, p, rays, t_max) }
-            }
-            fn closest_walk(
-                self,
-                tree: Tree,
-                p: &PacketPrep<{ $w }>,
-                t_max: f32,
-                stack: &mut Stack<Entry>,
-                single: &mut Stack,
-            ) -> [Option<(usize, LaneHit)>; $w] {
-                // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
-                unsafe { closest_tf(self, tree, p, t_max, stack, single) }
-            }
-            fn occluded_walk(
-                self,
-                tree: Tree,
-                p: &PacketPrep<{ $w }>,
-                t_max: &[f32; $w],
-                stack: &mut Stack<Entry>,
-                single: &mut Stack,
-            ) -> u32 {
-                // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
-                unsafe { occluded_tf(self, tree, p, t_max, stack, single) }
-            }
+/// 16: two 8-lane halves; the fill accepts no other width). The walks and
+/// every test are the same code for both widths.
+impl<const W: usize> PacketKernel<W> for Avx2 {
+    #[inline(always)]
+    fn fill(self, p: &mut PacketPrep<W>, rays: &[Ray], corners: (Vec3, Vec3)) -> Result<(), NoPacket> {
+        self.fill_packet(p, rays, corners)
+    }
+    #[inline(always)]
+    fn cull(self, node: &Node, p: &PacketPrep<W>, t_max_ub: f32) -> u8 {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { cull_avx2(node, p, t_max_ub) }
+    }
+    #[inline(always)]
+    fn reaching(self, rays: u32, dist: f32, grown: &Lanes<W>) -> (u32, f32) {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { reaching_avx2(rays, dist, grown) }
+    }
+    #[inline(always)]
+    fn lanes(self, node: &Node, p: &PacketPrep<W>, children: u8, rays: u32, t_max: &Lanes<W>) -> ([u32; 8], [f32; 8]) {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { lanes_avx2(node, p, children, rays, t_max) }
+    }
+    #[inline(always)]
+    fn triangle(self, block: &TriBlock, lane: usize, p: &PacketPrep<W>, rays: u32, t_max: &Lanes<W>) -> RayHits<W> {
+        if !p.shared_k {
+            return portable::triangle(block, lane, p, rays, t_max);
         }
-    };
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { triangle_avx2(block, lane, p, rays, t_max) }
+    }
+    fn closest_walk(
+        self,
+        tree: Tree,
+        p: &PacketPrep<W>,
+        t_max: f32,
+        stack: &mut Stack<Entry>,
+        single: &mut Stack,
+    ) -> [Option<(usize, LaneHit)>; W] {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { closest_tf(self, tree, p, t_max, stack, single) }
+    }
+    fn occluded_walk(
+        self,
+        tree: Tree,
+        p: &PacketPrep<W>,
+        t_max: &[f32; W],
+        stack: &mut Stack<Entry>,
+        single: &mut Stack,
+    ) -> u32 {
+        // SAFETY: `self` exists, so the CPU has AVX2 and FMA.
+        unsafe { occluded_tf(self, tree, p, t_max, stack, single) }
+    }
 }
-avx2_packets!(WIDTH);
-avx2_packets!(WIDE);
 
 #[target_feature(enable = "avx2,fma")]
 fn closest_tf<const W: usize>(
