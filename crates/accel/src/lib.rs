@@ -93,7 +93,9 @@ mod tree;
 mod watertight;
 
 pub use build::MAX_COORDINATE;
-pub use offset::{offset_ray_origin, offset_ray_origin_unit, offset_ray_origin_unit4};
+#[cfg(target_arch = "x86_64")]
+pub use offset::offset_ray_origin_unit_avx2;
+pub use offset::{offset_ray_origin, offset_ray_origin_unit};
 pub use preset::BuildQuality;
 pub use query::AnyHit;
 pub use scene_bvh::{Placement, SceneBvh, SceneHit};

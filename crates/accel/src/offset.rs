@@ -6,7 +6,14 @@
 //! (so the offset grows with the coordinates' magnitude, as their rounding
 //! error does); near the origin, where ulps get tiny, by a small fixed
 //! distance instead.
-use glam::{Vec3, Vec4};
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::{
+    __m256, _CMP_EQ_OQ, _CMP_LT_OQ, _mm256_add_epi32, _mm256_add_ps, _mm256_and_ps, _mm256_andnot_ps, _mm256_blendv_ps,
+    _mm256_castps_si256, _mm256_castsi256_ps, _mm256_cmp_ps, _mm256_cvttps_epi32, _mm256_mul_ps, _mm256_or_ps,
+    _mm256_set1_epi32, _mm256_set1_ps, _mm256_setzero_ps, _mm256_sub_epi32,
+};
+
+use glam::Vec3;
 
 /// Below this magnitude a coordinate is offset by a fixed distance.
 const ORIGIN: f32 = 1.0 / 32.0;
@@ -40,76 +47,69 @@ pub fn offset_ray_origin_unit(p: Vec3, n: Vec3) -> Vec3 {
     if n == Vec3::ZERO || !p.is_finite() {
         return p;
     }
-    let offset_axis = |p: f32, n: f32| -> f32 {
-        if p.abs() < ORIGIN {
-            return p + FLOAT_SCALE * n;
-        }
-        // Adding to the bit pattern moves |p| by that many ulps; the sign
-        // of p decides whether that moves p up or down.
-        let of_i = (INT_SCALE * n) as i32;
-        let bits = p.to_bits() as i32;
-        f32::from_bits(if p < 0.0 { bits - of_i } else { bits + of_i } as u32)
-    };
     Vec3::new(offset_axis(p.x, n.x), offset_axis(p.y, n.y), offset_axis(p.z, n.z))
 }
 
-/// [`offset_ray_origin_unit`] for four points at once: `p` and `n` as x,
-/// y and z lanes (lane `k` of each is one point and its normal), the
-/// result likewise. Every lane gets the one-point function's bits: the
-/// same IEEE operations, and the same integer steps on the bit patterns
-/// (`n` is unit length or zero, so `INT_SCALE · n` lies well inside `i32`
-/// and truncating it in SIMD equals `as i32`).
+/// [`offset_ray_origin_unit`] for eight points at once, in AVX lanes: `p`
+/// and `n` as x, y and z lanes (lane `k` of each is one point and its
+/// normal), the result likewise. Every lane gets the one-point function's
+/// bits: the same IEEE operations, and the same integer steps on the bit
+/// patterns (`n` is unit length or zero, so `INT_SCALE · n` lies well
+/// inside `i32` and truncating it in SIMD equals `as i32`).
+///
+/// # Safety
+/// The CPU must have AVX2. (Code compiled for AVX2 calls it without
+/// `unsafe`: there the compiler knows.)
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
 #[inline]
 #[must_use]
-pub fn offset_ray_origin_unit4(p: [Vec4; 3], n: [Vec4; 3]) -> [Vec4; 3] {
-    let zero_normal = n[0].cmpeq(Vec4::ZERO) & n[1].cmpeq(Vec4::ZERO) & n[2].cmpeq(Vec4::ZERO);
-    let finite = p[0].is_finite_mask() & p[1].is_finite_mask() & p[2].is_finite_mask();
-    let keep = zero_normal | !finite;
-    let axis = |k: usize| Vec4::select(keep, p[k], offset_axis4(p[k], n[k]));
-    [axis(0), axis(1), axis(2)]
+pub fn offset_ray_origin_unit_avx2(p: [__m256; 3], n: [__m256; 3]) -> [__m256; 3] {
+    let zero = _mm256_setzero_ps();
+    let zero_normal = _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(n[0], zero), _mm256_cmp_ps::<_CMP_EQ_OQ>(n[1], zero)),
+        _mm256_cmp_ps::<_CMP_EQ_OQ>(n[2], zero),
+    );
+    let magnitude = |v: __m256| _mm256_and_ps(v, _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX)));
+    let finite = |v: __m256| _mm256_cmp_ps::<_CMP_LT_OQ>(magnitude(v), _mm256_set1_ps(f32::INFINITY));
+    let all_finite = _mm256_and_ps(_mm256_and_ps(finite(p[0]), finite(p[1])), finite(p[2]));
+    // keep = zero_normal | !all_finite
+    let keep = _mm256_or_ps(zero_normal, _mm256_andnot_ps(all_finite, _mm256_castsi256_ps(_mm256_set1_epi32(-1))));
+    let axis = |p: __m256, n: __m256| {
+        let fixed = _mm256_add_ps(p, _mm256_mul_ps(_mm256_set1_ps(FLOAT_SCALE), n));
+        let of_i = _mm256_cvttps_epi32(_mm256_mul_ps(_mm256_set1_ps(INT_SCALE), n));
+        let bits = _mm256_castps_si256(p);
+        let up = _mm256_castsi256_ps(_mm256_add_epi32(bits, of_i));
+        let down = _mm256_castsi256_ps(_mm256_sub_epi32(bits, of_i));
+        let ulps = _mm256_blendv_ps(up, down, _mm256_cmp_ps::<_CMP_LT_OQ>(p, zero));
+        let near = _mm256_cmp_ps::<_CMP_LT_OQ>(magnitude(p), _mm256_set1_ps(ORIGIN));
+        _mm256_blendv_ps(_mm256_blendv_ps(ulps, fixed, near), p, keep)
+    };
+    [axis(p[0], n[0]), axis(p[1], n[1]), axis(p[2], n[2])]
 }
 
-/// One axis of [`offset_ray_origin_unit4`] (for finite `p`).
+/// One coordinate of [`offset_ray_origin_unit`] (for finite `p`).
 #[inline(always)]
-fn offset_axis4(p: Vec4, n: Vec4) -> Vec4 {
-    let fixed = p + Vec4::splat(FLOAT_SCALE) * n;
-    let scaled = Vec4::splat(INT_SCALE) * n;
-    #[cfg(target_arch = "x86_64")]
-    let (up, down) = {
-        use std::arch::x86_64::{_mm_add_epi32, _mm_castps_si128, _mm_castsi128_ps, _mm_cvttps_epi32, _mm_sub_epi32};
-        // SAFETY: SSE2 is part of every x86-64 CPU (the baseline target
-        // enables it), so these instructions exist.
-        unsafe {
-            let of_i = _mm_cvttps_epi32(scaled.into());
-            let bits = _mm_castps_si128(p.into());
-            (
-                Vec4::from(_mm_castsi128_ps(_mm_add_epi32(bits, of_i))),
-                Vec4::from(_mm_castsi128_ps(_mm_sub_epi32(bits, of_i))),
-            )
-        }
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let (up, down) = {
-        let step =
-            |k: usize, sign: i32| f32::from_bits((p[k].to_bits() as i32).wrapping_add(sign * scaled[k] as i32) as u32);
-        (
-            Vec4::new(step(0, 1), step(1, 1), step(2, 1), step(3, 1)),
-            Vec4::new(step(0, -1), step(1, -1), step(2, -1), step(3, -1)),
-        )
-    };
-    let ulps = Vec4::select(p.cmplt(Vec4::ZERO), down, up);
-    Vec4::select(p.abs().cmplt(Vec4::splat(ORIGIN)), fixed, ulps)
+fn offset_axis(p: f32, n: f32) -> f32 {
+    if p.abs() < ORIGIN {
+        return p + FLOAT_SCALE * n;
+    }
+    // Adding to the bit pattern moves |p| by that many ulps; the sign of p
+    // decides whether that moves p up or down.
+    let of_i = (INT_SCALE * n) as i32;
+    let bits = p.to_bits() as i32;
+    f32::from_bits(if p < 0.0 { bits - of_i } else { bits + of_i } as u32)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// Four lanes at a time against the one-point function, bit for bit,
+    /// Eight AVX2 lanes at a time against the one-point function, bit for bit,
     /// over points near and far from the origin, either sign, at the
     /// `ORIGIN` bound, non-finite, and normals unit, zero and signed zero.
     #[test]
-    fn four_lanes_give_the_one_point_bits() {
+    fn lanes_give_the_one_point_bits() {
         let mut rng = 0x9E37_79B9_7F4A_7C15u64;
         let mut next = || {
             rng ^= rng << 13;
@@ -150,16 +150,32 @@ mod tests {
         while normals.len() < points.len() {
             normals.push(Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize_or_zero());
         }
-        let lanes = |v: &[Vec3]| {
-            [
-                Vec4::new(v[0].x, v[1].x, v[2].x, v[3].x),
-                Vec4::new(v[0].y, v[1].y, v[2].y, v[3].y),
-                Vec4::new(v[0].z, v[1].z, v[2].z, v[3].z),
-            ]
+        #[cfg(target_arch = "x86_64")]
+        if is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            unsafe { check_avx2(&points, &normals) };
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn check_avx2(points: &[Vec3], normals: &[Vec3]) {
+        use std::arch::x86_64::{_mm256_loadu_ps, _mm256_storeu_ps};
+        let lanes = |v: &[Vec3]| -> [__m256; 3] {
+            std::array::from_fn(|a| {
+                let x: [f32; 8] = std::array::from_fn(|k| v[k][a]);
+                // SAFETY: `x` holds 8 floats.
+                unsafe { _mm256_loadu_ps(x.as_ptr()) }
+            })
         };
-        for (g, (p, n)) in points.chunks_exact(4).zip(normals.chunks_exact(4)).enumerate() {
-            let got = offset_ray_origin_unit4(lanes(p), lanes(n));
-            for k in 0..4 {
+        for (g, (p, n)) in points.chunks_exact(8).zip(normals.chunks_exact(8)).enumerate() {
+            let got = offset_ray_origin_unit_avx2(lanes(p), lanes(n)).map(|v| {
+                let mut x = [0.0f32; 8];
+                // SAFETY: `x` holds 8 floats.
+                unsafe { _mm256_storeu_ps(x.as_mut_ptr(), v) };
+                x
+            });
+            for k in 0..8 {
                 let want = offset_ray_origin_unit(p[k], n[k]);
                 let got = Vec3::new(got[0][k], got[1][k], got[2][k]);
                 let same = want.to_array().iter().zip(got.to_array()).all(|(a, b)| a.to_bits() == b.to_bits());

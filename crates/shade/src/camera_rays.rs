@@ -1,6 +1,7 @@
 use glam::{Affine3A, Vec3};
 
-use crate::lanes::{F4, V3, WIDTH};
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::{F8, V3, WIDTH};
 use strahl_accel::Ray;
 use strahl_scene::{Camera, Projection};
 
@@ -60,23 +61,33 @@ impl CameraRays {
         }
     }
 
-    /// [`CameraRays::ray`] for four samples of row `j` at once (pixel
-    /// columns `i`, offsets `u`, `v`), in SIMD lanes with the same
-    /// operations, so the same bits; `None` for an orthographic camera
-    /// (whose rays need no square root: take them one by one).
+    /// Whether [`CameraRays::rays_avx2`] serves this camera.
+    #[cfg(target_arch = "x86_64")]
+    pub(crate) fn has_lanes(&self) -> bool {
+        matches!(self.projection, Projection::Perspective { .. })
+    }
+
+    /// [`CameraRays::ray`] for [`WIDTH`] samples of row `j` at once
+    /// (pixel columns `i`, offsets `u`, `v`), pushed onto `out`; in AVX lanes with the same
+    /// operations, so the same bits. For a perspective camera only
+    /// ([`CameraRays::has_lanes`]; an orthographic one's rays need no
+    /// square root, so they are taken one by one).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
     #[inline]
-    pub(crate) fn rays4(&self, i: [u32; WIDTH], j: u32, u: [f32; WIDTH], v: [f32; WIDTH]) -> Option<[Ray; WIDTH]> {
-        let Projection::Perspective { .. } = self.projection else { return None };
-        let column = F4::new(i[0] as f32, i[1] as f32, i[2] as f32, i[3] as f32);
-        let two = F4::splat(2.0);
-        let x = (two * (column + F4::from_array(u)) / F4::splat(self.width) - F4::ONE) * F4::splat(self.half_x);
-        let y = (F4::ONE - two * (F4::splat(j as f32) + F4::from_array(v)) / F4::splat(self.height))
-            * F4::splat(self.half_y);
+    pub(crate) fn rays_avx2(&self, i: [u32; WIDTH], j: u32, u: [f32; WIDTH], v: [f32; WIDTH], out: &mut Vec<Ray>) {
+        let column = F8::from_array(i.map(|i| i as f32));
+        let (one, two) = (F8::splat(1.0), F8::splat(2.0));
+        let x = (two * (column + F8::from_array(u)) / F8::splat(self.width) - one) * F8::splat(self.half_x);
+        let y =
+            (one - two * (F8::splat(j as f32) + F8::from_array(v)) / F8::splat(self.height)) * F8::splat(self.half_y);
         let m = &self.world_from_camera.matrix3;
         let axis = |a: glam::Vec3A| V3::splat(Vec3::from(a));
         let direction = axis(m.x_axis).scale(x).add(axis(m.y_axis).scale(y)).sub(axis(m.z_axis)).normalize();
         let origin: Vec3 = self.world_from_camera.translation.into();
-        let ray = |k: usize| Ray { origin, direction: direction.lane(k) };
-        Some([ray(0), ray(1), ray(2), ray(3)])
+        let (x, y, z) = (direction.x.to_array(), direction.y.to_array(), direction.z.to_array());
+        for k in 0..WIDTH {
+            out.push(Ray { origin, direction: Vec3::new(x[k], y[k], z[k]) });
+        }
     }
 }

@@ -1,20 +1,30 @@
 //! A chunk's hits in columns (structure of arrays), for the row
 //! renderer: Shading steps 1–5 (the hit frame, then per light its
 //! direction, attenuation, shadow ray and the dot products of the Phong
-//! terms) run four hits at a time in SIMD lanes (`lanes.rs`), with the
-//! operations of the one-hit functions in `render.rs` and `lighting.rs` in
-//! the same order, so the bits are the same (the `packet_path` tests
-//! compare the row paths bit for bit); the shadow ray's origin offset
-//! runs in lanes too (`offset_ray_origin_unit4`). What cannot run in lanes
-//! (the material and its `powf`, the spot cone, an instance's matrices)
-//! stays per hit.
+//! terms). With AVX2 they run eight hits at a time in lanes (`lanes.rs`),
+//! with the operations of the one-hit functions in `render.rs` and
+//! `lighting.rs` in the same order, so the bits are the same; the shadow
+//! ray's origin offset runs in lanes too (`offset_ray_origin_unit_avx2`).
+//! Without AVX2, and for a group with an instanced hit, the columns are
+//! filled hit by hit by those one-hit functions themselves. The
+//! `packet_path` tests compare both ways bit for bit (the single-ray row
+//! path fills them hit by hit). What cannot run in lanes (the material
+//! and its `powf`, the spot cone, an instance's matrices) stays per hit.
 use glam::Vec3;
-use strahl_accel::{Hit, Ray, offset_ray_origin_unit4};
+use strahl_accel::{Hit, Ray};
 use strahl_scene::{LightKind, Lightsource, Phong, Scene};
 
-use crate::lanes::{F4, M4, V3, WIDTH};
-use crate::lighting::LightSample;
-use crate::render::{Surface, WorldPoint, barycentric, facing, scratch, triangles_of, world_point};
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::{F8, M8, V3};
+use crate::lighting::{LightSample, attenuation, reflected_dot};
+use crate::render::{Surface, WorldPoint, barycentric, facing, scratch, shadow_ray, triangles_of, world_point};
+use crate::row::Avx2Rows;
+
+/// Hits per group: the columns are padded to whole groups, the AVX lanes'
+/// width.
+pub(crate) const GROUP: usize = 8;
+#[cfg(target_arch = "x86_64")]
+const _: () = assert!(GROUP == crate::lanes::WIDTH);
 
 /// A column of vectors: x, y and z apart, padded to whole lane groups.
 #[derive(Default)]
@@ -38,17 +48,20 @@ impl Column3 {
         Vec3::new(self.x[i], self.y[i], self.z[i])
     }
 
-    /// Lane group `i..i + WIDTH`.
-    #[inline(always)]
+    /// Lane group `i..i + GROUP`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
     fn load(&self, i: usize) -> V3 {
-        V3 { x: F4::from_slice(&self.x[i..]), y: F4::from_slice(&self.y[i..]), z: F4::from_slice(&self.z[i..]) }
+        V3 { x: F8::load(&self.x[i..]), y: F8::load(&self.y[i..]), z: F8::load(&self.z[i..]) }
     }
 
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     fn store(&mut self, i: usize, v: V3) {
-        v.x.write_to_slice(&mut self.x[i..]);
-        v.y.write_to_slice(&mut self.y[i..]);
-        v.z.write_to_slice(&mut self.z[i..]);
+        v.x.store(&mut self.x[i..]);
+        v.y.store(&mut self.y[i..]);
+        v.z.store(&mut self.z[i..]);
     }
 
     #[inline(always)]
@@ -84,24 +97,12 @@ impl First3<'_> {
     }
 }
 
-/// Corner `k` of four triangles into lanes.
-#[inline(always)]
-fn corner(t: &[&[Vec3; 3]; WIDTH], k: usize) -> V3 {
-    V3 {
-        x: F4::new(t[0][k].x, t[1][k].x, t[2][k].x, t[3][k].x),
-        y: F4::new(t[0][k].y, t[1][k].y, t[2][k].y, t[3][k].y),
-        z: F4::new(t[0][k].z, t[1][k].z, t[2][k].z, t[3][k].z),
-    }
-}
-
-/// Four vectors into lanes.
-#[inline(always)]
-fn gather(v: &[Vec3]) -> V3 {
-    V3 {
-        x: F4::new(v[0].x, v[1].x, v[2].x, v[3].x),
-        y: F4::new(v[0].y, v[1].y, v[2].y, v[3].y),
-        z: F4::new(v[0].z, v[1].z, v[2].z, v[3].z),
-    }
+/// Corner `k` of [`GROUP`] triangles into lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn corner(t: &[&[Vec3; 3]; GROUP], k: usize) -> V3 {
+    V3::from_fn(|lane| t[lane][k])
 }
 
 /// A chunk's hits, in ray order, and the frames the lane loops compute for
@@ -127,7 +128,7 @@ pub(crate) struct HitColumns {
 impl HitColumns {
     /// Bytes held with up to `n` hits.
     pub(crate) fn bytes(n: usize) -> usize {
-        let n = n.next_multiple_of(WIDTH);
+        let n = n.next_multiple_of(GROUP);
         n * (size_of::<Hit>() + size_of::<Option<u32>>() + size_of::<Vec3>()) + 4 * Column3::bytes(n)
     }
 
@@ -166,11 +167,19 @@ impl HitColumns {
         }
     }
 
-    /// Takes the hits of `rays`, in ray order, and computes their frames.
-    /// `instances` gives each ray's instance (empty: none has one).
+    /// Takes the hits of `rays`, in ray order, and computes their frames
+    /// (in lanes where `cpu` is given). `instances` gives each ray's
+    /// instance (empty: none has one).
     #[inline(always)]
-    pub fn fill(&mut self, scene: &Scene, rays: &[Ray], hits: &[Option<Hit>], instances: &[Option<u32>]) {
-        let bound = rays.len().next_multiple_of(WIDTH);
+    pub fn fill(
+        &mut self,
+        scene: &Scene,
+        rays: &[Ray],
+        hits: &[Option<Hit>],
+        instances: &[Option<u32>],
+        cpu: Option<Avx2Rows>,
+    ) {
+        let bound = rays.len().next_multiple_of(GROUP);
         let none = Hit { triangle: 0, t: 0.0, u: 0.0, v: 0.0 };
         let out = scratch(&mut self.hits, bound, none);
         let directions = scratch(&mut self.directions, bound, Vec3::ZERO);
@@ -183,7 +192,7 @@ impl HitColumns {
             }
         }
         self.len = n;
-        let padded = n.next_multiple_of(WIDTH);
+        let padded = n.next_multiple_of(GROUP);
         if n > 0 {
             let (hit, direction) = (out[n - 1], directions[n - 1]);
             out[n..padded].fill(hit);
@@ -196,127 +205,166 @@ impl HitColumns {
                 self.instances.resize(padded, instance);
             }
         }
-        self.frames(scene, padded);
+        self.frames(scene, padded, cpu);
     }
 
     /// Steps 1–2 for every hit, as `Renderer::surface` computes them
-    /// (`world_point`, then `facing`): four world-space hits at a time in
-    /// lanes; a group with an instanced hit one hit at a time.
+    /// (`world_point`, then `facing`): a group of world-space hits at a
+    /// time in lanes where `cpu` is given, else (and for a group with an
+    /// instanced hit) hit by hit.
     #[inline(always)]
-    fn frames(&mut self, scene: &Scene, padded: usize) {
+    fn frames(&mut self, scene: &Scene, padded: usize, cpu: Option<Avx2Rows>) {
         let instanced = !self.instances.is_empty();
         for c in [&mut self.p, &mut self.geometric, &mut self.n, &mut self.a] {
             c.reserve_len(padded);
         }
-        let tris = scene.triangles();
-        for (g, (hits, directions)) in
-            self.hits[..padded].chunks_exact(WIDTH).zip(self.directions[..padded].chunks_exact(WIDTH)).enumerate()
-        {
-            let i = g * WIDTH;
-            if instanced && self.instances[i..i + WIDTH].iter().any(Option::is_some) {
-                for k in i..i + WIDTH {
-                    let (tris, instance) = triangles_of(scene, self.instances[k]);
-                    let hit = &self.hits[k];
-                    let w = barycentric(hit.u, hit.v);
-                    let WorldPoint { p, geometric, interpolated } =
-                        world_point(tris, instance, hit.triangle as usize, w);
-                    let (n, a) = facing(interpolated, geometric, self.directions[k]);
-                    self.p.store_lane(k, p);
-                    self.geometric.store_lane(k, geometric);
-                    self.n.store_lane(k, n);
-                    self.a.store_lane(k, a);
-                }
+        for i in (0..padded).step_by(GROUP) {
+            let group_instanced = instanced && self.instances[i..i + GROUP].iter().any(Option::is_some);
+            #[cfg(target_arch = "x86_64")]
+            if let (Some(_), false) = (cpu, group_instanced) {
+                // SAFETY: `cpu` exists, so the CPU has AVX2 and FMA.
+                unsafe { self.frames_avx2(scene, i) };
                 continue;
             }
-            let (h0, h1, h2, h3) = (&hits[0], &hits[1], &hits[2], &hits[3]);
-            let u = F4::new(h0.u, h1.u, h2.u, h3.u);
-            let v = F4::new(h0.v, h1.v, h2.v, h3.v);
-            let w = [F4::ONE - u - v, u, v];
-            let tri = |h: &Hit| h.triangle as usize;
-            let corners = [
-                &tris.positions[tri(h0)],
-                &tris.positions[tri(h1)],
-                &tris.positions[tri(h2)],
-                &tris.positions[tri(h3)],
-            ];
-            let normals =
-                [&tris.normals[tri(h0)], &tris.normals[tri(h1)], &tris.normals[tri(h2)], &tris.normals[tri(h3)]];
-            let (v0, v1, v2) = (corner(&corners, 0), corner(&corners, 1), corner(&corners, 2));
-            let (n0, n1, n2) = (corner(&normals, 0), corner(&normals, 1), corner(&normals, 2));
-            let p = v0.scale(w[0]).add(v1.scale(w[1])).add(v2.scale(w[2]));
-            let geometric = v1.sub(v0).cross(v2.sub(v0)).normalize_or_zero();
-            let interpolated = n0.scale(w[0]).add(n1.scale(w[1])).add(n2.scale(w[2])).normalize_or_zero();
-            let n = V3::select(interpolated.is_zero(), geometric, interpolated);
-            let a = gather(directions).normalize().neg();
-            let n = V3::select(n.dot(a).cmplt(F4::ZERO), n.neg(), n);
-            self.p.store(i, p);
-            self.geometric.store(i, geometric);
-            self.n.store(i, n);
-            self.a.store(i, a);
+            let _ = (cpu, group_instanced);
+            for k in i..i + GROUP {
+                let (tris, instance) = triangles_of(scene, self.instances.get(k).copied().flatten());
+                let hit = &self.hits[k];
+                let w = barycentric(hit.u, hit.v);
+                let WorldPoint { p, geometric, interpolated } = world_point(tris, instance, hit.triangle as usize, w);
+                let (n, a) = facing(interpolated, geometric, self.directions[k]);
+                self.p.store_lane(k, p);
+                self.geometric.store_lane(k, geometric);
+                self.n.store_lane(k, n);
+                self.a.store_lane(k, a);
+            }
         }
+    }
+
+    /// [`HitColumns::frames`] of the world-space hits `i..i + GROUP`, in
+    /// lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn frames_avx2(&mut self, scene: &Scene, i: usize) {
+        let tris = scene.triangles();
+        let (hits, directions) = (&self.hits[i..i + GROUP], &self.directions[i..i + GROUP]);
+        let u = F8::from_fn(|k| hits[k].u);
+        let v = F8::from_fn(|k| hits[k].v);
+        let w = [F8::splat(1.0) - u - v, u, v];
+        let corners = std::array::from_fn(|k| &tris.positions[hits[k].triangle as usize]);
+        let normals = std::array::from_fn(|k| &tris.normals[hits[k].triangle as usize]);
+        let (v0, v1, v2) = (corner(&corners, 0), corner(&corners, 1), corner(&corners, 2));
+        let (n0, n1, n2) = (corner(&normals, 0), corner(&normals, 1), corner(&normals, 2));
+        let p = v0.scale(w[0]).add(v1.scale(w[1])).add(v2.scale(w[2]));
+        let geometric = v1.sub(v0).cross(v2.sub(v0)).normalize_or_zero();
+        let interpolated = n0.scale(w[0]).add(n1.scale(w[1])).add(n2.scale(w[2])).normalize_or_zero();
+        let n = V3::select(interpolated.is_zero(), geometric, interpolated);
+        let a = V3::from_fn(|k| directions[k]).normalize().neg();
+        let n = V3::select(n.dot(a).cmplt(F8::splat(0.0)), n.neg(), n);
+        self.p.store(i, p);
+        self.geometric.store(i, geometric);
+        self.n.store(i, n);
+        self.a.store(i, a);
     }
 
     /// Steps 3–5 of one light for every hit, as `Renderer::light_term`
     /// computes them (`LightSample::try_new`, n·l, `attenuation`,
-    /// `shadow_ray`, the dot products of `phong_terms`): into `out`.
+    /// `shadow_ray`, the dot products of `phong_terms`): into `out`; in
+    /// lanes where `cpu` is given, else hit by hit.
     #[inline(always)]
-    pub fn light(&self, light: &Lightsource, out: &mut LightColumns) {
-        let padded = self.len.next_multiple_of(WIDTH);
+    pub fn light(&self, light: &Lightsource, out: &mut LightColumns, cpu: Option<Avx2Rows>) {
+        let padded = self.len.next_multiple_of(GROUP);
         out.reserve_len(padded);
         if light.diffuse == Vec3::ZERO && light.specular == Vec3::ZERO {
             // No hit is a candidate (and no other column is read).
             out.candidate[..padded].fill(false);
             return;
         }
-        let (c0, c1, c2) = (F4::splat(light.const_att), F4::splat(light.lin_att), F4::splat(light.quad_att));
+        #[cfg(target_arch = "x86_64")]
+        if cpu.is_some() {
+            // SAFETY: `cpu` exists, so the CPU has AVX2 and FMA.
+            unsafe { self.light_avx2(light, out, padded) };
+            return;
+        }
+        let _ = cpu;
+        for i in 0..padded {
+            let Some(sample) = LightSample::try_new(light, self.p.get(i)) else {
+                out.candidate[i] = false;
+                continue;
+            };
+            let (n, l) = (self.n.get(i), sample.l);
+            let n_dot_l = n.dot(l);
+            // `light_term` goes on past a NaN n·l: `!(n·l <= 0)`.
+            out.candidate[i] = n_dot_l > 0.0 || n_dot_l.is_nan();
+            out.l.store_lane(i, l);
+            out.distance[i] = sample.distance;
+            out.n_dot_l[i] = n_dot_l;
+            out.r_dot_a[i] = reflected_dot(n, l, self.a.get(i), n_dot_l);
+            out.f_att[i] = attenuation(light, sample.distance);
+            let (ray, t_max) = shadow_ray(self.p.get(i), self.geometric.get(i), &sample);
+            out.origin.store_lane(i, ray.origin);
+            out.direction.store_lane(i, ray.direction);
+            out.t_max[i] = t_max;
+        }
+    }
+
+    /// [`HitColumns::light`] in lanes, for the first `padded` hits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn light_avx2(&self, light: &Lightsource, out: &mut LightColumns, padded: usize) {
+        let (c0, c1, c2) = (F8::splat(light.const_att), F8::splat(light.lin_att), F8::splat(light.quad_att));
         let unattenuated = light.const_att == 0.0 && light.lin_att == 0.0 && light.quad_att == 0.0;
         // `attenuation` at d = ∞.
         let at_infinity =
-            F4::splat(if light.lin_att > 0.0 || light.quad_att > 0.0 { 0.0 } else { 1.0 / light.const_att });
+            F8::splat(if light.lin_att > 0.0 || light.quad_att > 0.0 { 0.0 } else { 1.0 / light.const_att });
         let finite_light = !matches!(light.kind, LightKind::Directional { .. });
-        for i in (0..padded).step_by(WIDTH) {
+        let (zero, one, infinity) = (F8::splat(0.0), F8::splat(1.0), F8::splat(f32::INFINITY));
+        for i in (0..padded).step_by(GROUP) {
             let p = self.p.load(i);
             let (l, distance, exists) = match light.kind {
                 LightKind::Point { position } | LightKind::Spot { position, .. } => {
                     let to = V3::splat(position).sub(p);
                     let distance = to.length();
-                    let exists = distance.cmpgt(F4::ZERO) & distance.is_finite_mask();
+                    let exists = distance.cmpgt(zero) & distance.is_finite_mask();
                     (to.div(distance), distance, exists)
                 }
-                LightKind::Directional { direction } => {
-                    (V3::splat(-direction), F4::INFINITY, M4::new(true, true, true, true))
-                }
+                LightKind::Directional { direction } => (V3::splat(-direction), infinity, M8::all()),
             };
             let n = self.n.load(i);
             let n_dot_l = n.dot(l);
             // `light_term` goes on past a NaN n·l: `!(n·l <= 0)`.
-            let candidate = exists & !n_dot_l.cmple(F4::ZERO);
-            let r = n.scale(F4::splat(2.0) * n_dot_l).sub(l);
+            let candidate = exists & !n_dot_l.cmple(zero);
+            let r = n.scale(F8::splat(2.0) * n_dot_l).sub(l);
             let r_dot_a = r.dot(self.a.load(i));
             let f_att = if unattenuated {
-                F4::ONE
+                one
             } else {
-                let finite = F4::ONE / (c0 + c1 * distance + c2 * distance * distance);
-                F4::select(distance.cmpeq(F4::INFINITY), at_infinity, finite)
+                let finite = one / (c0 + c1 * distance + c2 * distance * distance);
+                F8::select(distance.cmpeq(infinity), at_infinity, finite)
             };
             // `shadow_ray`: off the surface on the light's side.
             let g = self.geometric.load(i);
-            let side = V3::select(g.dot(l).cmpge(F4::ZERO), g, g.neg()).normalize_or_zero();
+            let side = V3::select(g.dot(l).cmpge(zero), g, g.neg()).normalize_or_zero();
             let target = p.add(l.scale(distance));
             out.l.store(i, l);
-            distance.write_to_slice(&mut out.distance[i..]);
-            n_dot_l.write_to_slice(&mut out.n_dot_l[i..]);
-            r_dot_a.write_to_slice(&mut out.r_dot_a[i..]);
-            f_att.write_to_slice(&mut out.f_att[i..]);
-            let [x, y, z] = offset_ray_origin_unit4([p.x, p.y, p.z], [side.x, side.y, side.z]);
-            let origin = V3 { x, y, z };
+            distance.store(&mut out.distance[i..]);
+            n_dot_l.store(&mut out.n_dot_l[i..]);
+            r_dot_a.store(&mut out.r_dot_a[i..]);
+            f_att.store(&mut out.f_att[i..]);
+            let [x, y, z] = strahl_accel::offset_ray_origin_unit_avx2(
+                [p.x.raw(), p.y.raw(), p.z.raw()],
+                [side.x.raw(), side.y.raw(), side.z.raw()],
+            );
+            let origin = V3 { x: F8::from_raw(x), y: F8::from_raw(y), z: F8::from_raw(z) };
             out.origin.store(i, origin);
             out.direction.store(i, if finite_light { target.sub(origin) } else { l });
-            let candidates = &mut out.candidate[i..i + WIDTH];
+            let candidates = &mut out.candidate[i..i + GROUP];
             for (k, flag) in candidates.iter_mut().enumerate() {
                 *flag = candidate.test(k);
             }
-            F4::splat(if finite_light { 1.0 } else { f32::INFINITY }).write_to_slice(&mut out.t_max[i..]);
+            (if finite_light { one } else { infinity }).store(&mut out.t_max[i..]);
         }
     }
 }
@@ -341,7 +389,7 @@ pub(crate) struct LightColumns {
 impl LightColumns {
     /// Bytes held with up to `n` hits.
     pub(crate) fn bytes(n: usize) -> usize {
-        let n = n.next_multiple_of(WIDTH);
+        let n = n.next_multiple_of(GROUP);
         n * (size_of::<bool>() + 5 * size_of::<f32>()) + 3 * Column3::bytes(n)
     }
 

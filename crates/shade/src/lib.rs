@@ -45,6 +45,7 @@ mod color;
 mod film;
 mod hit_columns;
 mod image_size;
+#[cfg(target_arch = "x86_64")]
 mod lanes;
 mod layers;
 mod lighting;

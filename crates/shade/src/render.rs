@@ -17,11 +17,10 @@ use rayon::prelude::*;
 use strahl_accel::{Hit, Ray, SceneBvh, offset_ray_origin};
 use strahl_scene::{Instance, Lightsource, Material, MaterialModel, Phong, Scene, Triangles};
 
-use crate::lanes::WIDTH;
 use crate::layers::LayerScratch;
 use crate::lighting::{LightSample, light_factor, phong_parts, phong_terms};
 use crate::passes::{HitPasses, PassLayout, split_layers};
-use crate::row::RowScratch;
+use crate::row::{Avx2Rows, RowScratch};
 use crate::sampling::PixelSampler;
 use crate::texture_sample::TexelDecode;
 use crate::{CameraRays, Film, Prepared, RenderRequest, RenderSettings, RowPath, TextureDecode};
@@ -291,22 +290,30 @@ impl<'a> Renderer<'a> {
     }
 
     /// Camera rays `start..end` of row `j` (ray `k` is sample `k % spp` of
-    /// pixel `k / spp`) into `rays`. (Always inlined: the row renderer's
-    /// CPU-specific entry compiles it for that CPU.)
+    /// pixel `k / spp`) into `rays`: in AVX lanes where `cpu` is given and
+    /// the camera allows, else one by one (the same bits). (Always inlined:
+    /// the row renderer's CPU-specific entry compiles it for that CPU.)
     #[inline(always)]
-    pub fn camera_rays(&self, j: u32, start: usize, end: usize, rays: &mut Vec<Ray>) {
+    pub fn camera_rays(&self, j: u32, start: usize, end: usize, rays: &mut Vec<Ray>, cpu: Option<Avx2Rows>) {
         rays.clear();
+        rays.reserve(end - start);
         let mut cursor = self.sampler.cursor(start);
         let mut sample = || self.sampler.next(&mut cursor, j);
         let n = end - start;
-        for _ in 0..n / WIDTH {
-            let (a, b, c, d) = (sample(), sample(), sample(), sample());
-            match self.camera.rays4([a.0, b.0, c.0, d.0], j, [a.1, b.1, c.1, d.1], [a.2, b.2, c.2, d.2]) {
-                Some(four) => rays.extend_from_slice(&four),
-                None => rays.extend([a, b, c, d].map(|(i, u, v)| self.camera.ray(i, j, u, v))),
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(_), true) = (cpu, self.camera.has_lanes()) {
+            use crate::lanes::WIDTH;
+            for _ in 0..n / WIDTH {
+                let (mut i, mut u, mut v) = ([0; WIDTH], [0.0; WIDTH], [0.0; WIDTH]);
+                for k in 0..WIDTH {
+                    (i[k], u[k], v[k]) = sample();
+                }
+                // SAFETY: `cpu` exists, so the CPU has AVX2 and FMA.
+                unsafe { self.camera.rays_avx2(i, j, u, v, rays) };
             }
         }
-        for _ in 0..n % WIDTH {
+        let _ = cpu;
+        for _ in rays.len()..n {
             let (i, u, v) = sample();
             rays.push(self.camera.ray(i, j, u, v));
         }

@@ -84,8 +84,9 @@ impl RowScratch {
 }
 
 /// Proof that this CPU has AVX2 and FMA (made only by
-/// [`Avx2Rows::detect`]): the row renderer then runs compiled for them.
-/// The bits do not change: a `target_feature` function only changes the
+/// [`Avx2Rows::detect`]): the row renderer then runs compiled for them,
+/// and its camera rays, frames and light columns run in AVX lanes
+/// (`lanes.rs`). The bits do not change: a `target_feature` function only changes the
 /// instructions chosen (wider registers, three-operand forms), never the
 /// operations, and no multiply-add is fused unless the code asks for one
 /// (glam's `cfg(target_feature = "fma")` paths are decided per crate at
@@ -159,6 +160,9 @@ impl Renderer<'_> {
     ) {
         let spp = self.spp();
         let c = self.layout.channel_count();
+        // The single-ray path fills the columns hit by hit too: the tests
+        // compare it with the lanes.
+        let lanes = if bundles { self.cpu } else { None };
         sc.pixel_passes.clear();
         sc.pixel_passes.resize(c, 0.0);
         let total = out.pixels.len() * spp;
@@ -168,12 +172,12 @@ impl Renderer<'_> {
         let (mut i, mut left) = (0, spp);
         for start in (0..total).step_by(CHUNK_RAYS) {
             let end = (start + CHUNK_RAYS).min(total);
-            self.camera_rays(j, start, end, &mut sc.rays);
+            self.camera_rays(j, start, end, &mut sc.rays, lanes);
             self.trace_camera_rays(sc, bundles);
-            sc.columns.fill(self.scene, &sc.rays, &sc.hits, &sc.instances);
+            sc.columns.fill(self.scene, &sc.rays, &sc.hits, &sc.instances, lanes);
             self.begin_hits::<GENERAL>(sc);
             for index in 0..self.scene.lights().len() {
-                self.add_light::<GENERAL>(sc, index, shadow_rays, bundles);
+                self.add_light::<GENERAL>(sc, index, shadow_rays, bundles, lanes);
             }
 
             let mut next = 0;
@@ -269,12 +273,19 @@ impl Renderer<'_> {
     /// Light `index`'s terms added to the lit hits its shadow rays find
     /// clear (and to their passes).
     #[inline(always)]
-    fn add_light<const GENERAL: bool>(&self, sc: &mut RowScratch, index: usize, shadow_rays: &mut u64, bundles: bool) {
+    fn add_light<const GENERAL: bool>(
+        &self,
+        sc: &mut RowScratch,
+        index: usize,
+        shadow_rays: &mut u64,
+        bundles: bool,
+        lanes: Option<Avx2Rows>,
+    ) {
         let c = self.layout.channel_count();
         let light = &self.scene.lights()[index];
         let n = sc.columns.len();
         sc.pass_terms.clear();
-        sc.columns.light(light, &mut sc.light);
+        sc.columns.light(light, &mut sc.light, lanes);
         let shaped = has_shape(light);
         let lc = sc.light.first(n);
         let nowhere = Ray { origin: Vec3::ZERO, direction: Vec3::ZERO };
