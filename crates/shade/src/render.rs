@@ -297,8 +297,8 @@ impl<'a> Renderer<'a> {
     pub fn camera_rays(&self, j: u32, start: usize, end: usize, rays: &mut Vec<Ray>, cpu: Option<Avx2Rows>) {
         rays.clear();
         rays.reserve(end - start);
-        let mut cursor = self.sampler.cursor(start);
-        let mut sample = || self.sampler.next(&mut cursor, j);
+        let mut cursor = self.sampler.cursor(start, j);
+        let mut sample = || self.sampler.next(&mut cursor);
         let n = end - start;
         #[cfg(target_arch = "x86_64")]
         if let (Some(_), true) = (cpu, self.camera.has_lanes()) {

@@ -46,18 +46,17 @@ impl PixelSampler {
     /// Offset (u, v) ∈ [0, 1)² of sample `s` of pixel (i, j).
     #[inline]
     pub fn offset(&self, i: u32, j: u32, s: u32) -> (f32, f32) {
-        self.offset_in_cell(i, j, s, s % self.cols, s / self.cols)
+        let mut rng = PixelRng::at(i, j, s);
+        self.offset_in_cell(&mut rng, s % self.cols, s / self.cols)
     }
 
-    /// [`PixelSampler::offset`] of sample `s`, whose stratum is column
-    /// `cx`, row `cy` (`s % cols`, `s / cols`).
+    /// The offset of the sample whose numbers `rng` gives next, in
+    /// stratum column `cx`, row `cy`.
     #[inline(always)]
-    fn offset_in_cell(&self, i: u32, j: u32, s: u32, cx: u32, cy: u32) -> (f32, f32) {
+    fn offset_in_cell(&self, rng: &mut PixelRng, cx: u32, cy: u32) -> (f32, f32) {
         if self.spp <= 1 {
             return (0.5, 0.5);
         }
-        let mut rng = PixelRng::new(i, j);
-        rng.skip(2 * s as u64);
         let (x, y) = (cx as f32 + rng.next_f32(), cy as f32 + rng.next_f32());
         let (u, v) = match self.inverse {
             Some((over_cols, over_rows)) => (x * over_cols, y * over_rows),
@@ -66,20 +65,20 @@ impl PixelSampler {
         (u.min(ONE_BELOW_ONE), v.min(ONE_BELOW_ONE))
     }
 
-    /// A cursor at sample `k` of a row (sample `k % spp` of pixel column
+    /// A cursor at sample `k` of row `j` (sample `k % spp` of pixel column
     /// `k / spp`), for [`PixelSampler::next`].
-    pub fn cursor(&self, k: usize) -> SampleCursor {
+    pub fn cursor(&self, k: usize, j: u32) -> SampleCursor {
         let spp = self.spp.max(1) as usize;
-        let s = (k % spp) as u32;
-        SampleCursor { i: (k / spp) as u32, s, cx: s % self.cols, cy: s / self.cols }
+        let (i, s) = ((k / spp) as u32, (k % spp) as u32);
+        SampleCursor { i, j, s, cx: s % self.cols, cy: s / self.cols, rng: PixelRng::at(i, j, s) }
     }
 
-    /// The cursor's pixel column and its sample's [`PixelSampler::offset`]
-    /// in row `j`; the cursor moves on to the next sample of the row (no
-    /// division per sample).
+    /// The cursor's pixel column and its sample's [`PixelSampler::offset`];
+    /// the cursor moves on to the next sample of the row (no division per
+    /// sample, and the generator seeded once per pixel).
     #[inline(always)]
-    pub fn next(&self, c: &mut SampleCursor, j: u32) -> (u32, f32, f32) {
-        let (u, v) = self.offset_in_cell(c.i, j, c.s, c.cx, c.cy);
+    pub fn next(&self, c: &mut SampleCursor) -> (u32, f32, f32) {
+        let (u, v) = self.offset_in_cell(&mut c.rng, c.cx, c.cy);
         let i = c.i;
         c.s += 1;
         c.cx += 1;
@@ -87,20 +86,23 @@ impl PixelSampler {
             (c.cx, c.cy) = (0, c.cy + 1);
         }
         if c.s >= self.spp {
-            *c = SampleCursor { i: i + 1, s: 0, cx: 0, cy: 0 };
+            *c = SampleCursor { i: i + 1, j: c.j, s: 0, cx: 0, cy: 0, rng: PixelRng::new(i + 1, c.j) };
         }
         (i, u, v)
     }
 }
 
-/// Where [`PixelSampler::next`] is in a row: pixel column `i`, its sample
-/// `s` and that sample's stratum (column `cx`, row `cy`).
+/// Where [`PixelSampler::next`] is in row `j`: pixel column `i`, its
+/// sample `s`, that sample's stratum (column `cx`, row `cy`) and the
+/// generator at that sample's numbers.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SampleCursor {
     i: u32,
+    j: u32,
     s: u32,
     cx: u32,
     cy: u32,
+    rng: PixelRng,
 }
 
 /// The stratification grid for `spp` samples: rows × cols = spp, rows the
@@ -115,11 +117,19 @@ const ONE_BELOW_ONE: f32 = 1.0 - f32::EPSILON / 2.0;
 const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
 
 /// A small counter-based generator (SplitMix64) keyed by the pixel.
+#[derive(Clone, Copy, Debug)]
 struct PixelRng(u64);
 
 impl PixelRng {
     fn new(i: u32, j: u32) -> Self {
         PixelRng(((j as u64) << 32 | i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03)
+    }
+
+    /// Pixel (i, j)'s generator at sample `s`'s numbers (two per sample).
+    fn at(i: u32, j: u32, s: u32) -> Self {
+        let mut rng = PixelRng::new(i, j);
+        rng.skip(2 * s as u64);
+        rng
     }
 
     /// Moves past `n` numbers.
@@ -191,9 +201,9 @@ mod tests {
             let sampler = PixelSampler::new(spp);
             let per_pixel = spp.max(1) as usize;
             for start in [0, 1, per_pixel - 1, per_pixel, 5 * per_pixel + 2] {
-                let mut cursor = sampler.cursor(start);
+                let mut cursor = sampler.cursor(start, 9);
                 for k in start..start + 4 * per_pixel + 3 {
-                    let (i, u, v) = sampler.next(&mut cursor, 9);
+                    let (i, u, v) = sampler.next(&mut cursor);
                     let (want_i, s) = ((k / per_pixel) as u32, (k % per_pixel) as u32);
                     let (a, b) = sampler.offset(want_i, 9, s);
                     assert_eq!(i, want_i, "spp {spp} start {start} sample {k}");
