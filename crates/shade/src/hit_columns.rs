@@ -12,7 +12,9 @@
 //! and its `powf`, the spot cone, an instance's matrices) stays per hit.
 use glam::Vec3;
 use strahl_accel::{Hit, Ray};
-use strahl_scene::{LightKind, Lightsource, Phong, Scene};
+#[cfg(target_arch = "x86_64")]
+use strahl_scene::LightKind;
+use strahl_scene::{Lightsource, Phong, Scene};
 
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{F8, M8, V3};
@@ -226,7 +228,8 @@ impl HitColumns {
                 unsafe { self.frames_avx2(scene, i) };
                 continue;
             }
-            let _ = (cpu, group_instanced);
+            #[cfg(not(target_arch = "x86_64"))]
+            let _ = (cpu, group_instanced); // the lanes are x86-64 only
             for k in i..i + GROUP {
                 let (tris, instance) = triangles_of(scene, self.instances.get(k).copied().flatten());
                 let hit = &self.hits[k];
@@ -287,7 +290,8 @@ impl HitColumns {
             unsafe { self.light_avx2(light, out, padded) };
             return;
         }
-        let _ = cpu;
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = cpu; // the lanes are x86-64 only
         for i in 0..padded {
             let Some(sample) = LightSample::try_new(light, self.p.get(i)) else {
                 out.candidate[i] = false;

@@ -312,7 +312,8 @@ impl<'a> Renderer<'a> {
                 unsafe { self.camera.rays_avx2(i, j, u, v, rays) };
             }
         }
-        let _ = cpu;
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = cpu; // the lanes are x86-64 only
         for _ in rays.len()..n {
             let (i, u, v) = sample();
             rays.push(self.camera.ray(i, j, u, v));
