@@ -67,10 +67,10 @@ impl CameraRays {
         matches!(self.projection, Projection::Perspective { .. })
     }
 
-    /// [`CameraRays::ray`] for [`WIDTH`] samples of row `j` at once
-    /// (pixel columns `i`, offsets `u`, `v`), pushed onto `out`; in AVX lanes with the same
-    /// operations, so the same bits. For a perspective camera only
-    /// ([`CameraRays::has_lanes`]; an orthographic one's rays need no
+    /// [`CameraRays::ray`] for [`WIDTH`] samples of row `j` at once (pixel
+    /// columns `i`, offsets `u`, `v`), pushed onto `out`: in AVX lanes with
+    /// the same operations, so the same bits. For a perspective camera
+    /// only ([`CameraRays::has_lanes`]; an orthographic one's rays need no
     /// square root, so they are taken one by one).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]

@@ -231,7 +231,7 @@ impl HitColumns {
             #[cfg(not(target_arch = "x86_64"))]
             let _ = (cpu, group_instanced); // the lanes are x86-64 only
             for k in i..i + GROUP {
-                let (tris, instance) = triangles_of(scene, self.instances.get(k).copied().flatten());
+                let (tris, instance) = triangles_of(scene, self.instance(k));
                 let hit = &self.hits[k];
                 let w = barycentric(hit.u, hit.v);
                 let WorldPoint { p, geometric, interpolated } = world_point(tris, instance, hit.triangle as usize, w);

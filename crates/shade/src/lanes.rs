@@ -252,8 +252,9 @@ impl V3 {
     /// Lane `k` is `f(k)`.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    pub fn from_fn(f: impl Fn(usize) -> Vec3) -> V3 {
-        V3 { x: F8::from_fn(|k| f(k).x), y: F8::from_fn(|k| f(k).y), z: F8::from_fn(|k| f(k).z) }
+    pub fn from_fn(f: impl FnMut(usize) -> Vec3) -> V3 {
+        let v: [Vec3; WIDTH] = std::array::from_fn(f);
+        V3 { x: F8::from_fn(|k| v[k].x), y: F8::from_fn(|k| v[k].y), z: F8::from_fn(|k| v[k].z) }
     }
 
     /// The lanes' vectors.

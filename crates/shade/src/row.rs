@@ -86,11 +86,11 @@ impl RowScratch {
 /// Proof that this CPU has AVX2 and FMA (made only by
 /// [`Avx2Rows::detect`]): the row renderer then runs compiled for them,
 /// and its camera rays, frames and light columns run in AVX lanes
-/// (`lanes.rs`). The bits do not change: a `target_feature` function only changes the
-/// instructions chosen (wider registers, three-operand forms), never the
-/// operations, and no multiply-add is fused unless the code asks for one
-/// (glam's `cfg(target_feature = "fma")` paths are decided per crate at
-/// build time, so they stay as built).
+/// (`lanes.rs`). The bits do not change: a `target_feature` function only
+/// changes the instructions chosen (wider registers, three-operand
+/// forms), never the operations, and no multiply-add is fused unless the
+/// code asks for one (glam's `cfg(target_feature = "fma")` paths are
+/// decided per crate at build time, so they stay as built).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Avx2Rows {
     _detected: (),
